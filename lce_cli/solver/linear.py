@@ -1,0 +1,246 @@
+"""Sparse direct linear solves: factorize once, solve for many right-hand sides.
+
+Newton, the bordered arclength system and the shift-invert eigensolver all need repeated solves
+with one matrix, so the interface is ``solve = factorize(matrix); x = solve(b)``.
+
+Backends
+--------
+* ``pardiso`` (Intel MKL PARDISO through :mod:`pypardiso`) when importable: multithreaded and much
+  faster on 3D problems. Each factorization gets its *own* ``PyPardisoSolver`` instance, because
+  pypardiso caches "the" factorized matrix by content (a copy or a hash) per instance; sharing the
+  module-level solver across several live factorizations would silently refactorize or, with the
+  hash, confuse matrices. The instance's MKL memory is released when the returned callable is
+  garbage collected (``weakref.finalize``).
+* ``scipy`` (:func:`scipy.sparse.linalg.splu`, SuperLU) otherwise; a one-time warning says it is
+  slower.
+
+``LCE_LINEAR_SOLVER=scipy|pardiso`` forces a backend (``pardiso`` raises if unavailable); the
+``backend=`` argument of :func:`factorize` overrides the environment.
+
+Both backends use a general (unsymmetric, mtype 11) LU with pivoting so they accept symmetric
+indefinite saddle-point tangents (displacement + pressure multipliers) and give the same answers.
+
+Singularity
+-----------
+The matrix is first equilibrated (row then column max scaling) so tests are unit independent.
+SuperLU raises on an exactly zero pivot; a tiny pivot triggers a 1-norm condition estimate and a
+condition number above 1e14 raises :class:`LinearSolverError`. PARDISO instead perturbs tiny
+pivots (iparm(14) counts them) and returns a huge, wrong solution; when it perturbed any pivot the
+matrix is handed to the SuperLU path, so both backends report a singular tangent the same way.
+Non-finite solutions always raise.
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import warnings
+import weakref
+from collections.abc import Callable
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from .errors import LinearSolverError
+
+logger = logging.getLogger(__name__)
+
+ENV_VARIABLE = "LCE_LINEAR_SOLVER"
+_BACKENDS = ("pardiso", "scipy")
+# On the equilibrated matrix: a pivot below _PIVOT_RATIO x the largest triggers a condition
+# estimate, and a condition number above _CONDITION_LIMIT (~ 1/(45 eps)) means "singular to
+# working precision": solutions would carry no correct digit in the near-null direction.
+_PIVOT_RATIO = 1e-10
+_CONDITION_LIMIT = 1e14
+
+_fallback_warned = False
+
+try:  # pragma: no cover - depends on the platform
+    import pypardiso as _pypardiso
+
+    _PARDISO_AVAILABLE = True
+except Exception:  # ImportError, or OSError when mkl_rt cannot be loaded
+    _pypardiso = None
+    _PARDISO_AVAILABLE = False
+
+Solve = Callable[[np.ndarray], np.ndarray]
+
+
+def pardiso_available() -> bool:
+    """True if pypardiso (MKL PARDISO) can be used on this machine."""
+    return _PARDISO_AVAILABLE
+
+
+def solver_name(backend: str | None = None) -> str:
+    """Name of the backend :func:`factorize` will use: ``"pardiso"`` or ``"scipy"``.
+
+    Resolution order: the ``backend`` argument, then ``$LCE_LINEAR_SOLVER``, then pardiso if
+    importable else scipy.
+    """
+    requested = backend if backend is not None else os.environ.get(ENV_VARIABLE, "").strip()
+    requested = requested.lower() if requested else ""
+    if requested:
+        if requested not in _BACKENDS:
+            raise ValueError(
+                f"unknown linear solver {requested!r} (from "
+                f"{'argument' if backend is not None else ENV_VARIABLE}); use one of {_BACKENDS}"
+            )
+        if requested == "pardiso" and not _PARDISO_AVAILABLE:
+            raise LinearSolverError("pardiso requested but pypardiso/MKL is not importable")
+        return requested
+    return "pardiso" if _PARDISO_AVAILABLE else "scipy"
+
+
+def _warn_fallback_once() -> None:
+    global _fallback_warned
+    if not _fallback_warned:
+        _fallback_warned = True
+        message = ("pypardiso is not available: using SciPy's SuperLU for sparse solves, which is "
+                   "considerably slower on large 3D problems (pip install pypardiso)")
+        logger.warning(message)
+        warnings.warn(message, RuntimeWarning, stacklevel=3)
+
+
+def _as_square_csr(matrix) -> sp.csr_matrix:
+    if not sp.issparse(matrix):
+        matrix = np.asarray(matrix, dtype=float)
+        if matrix.ndim != 2:
+            raise ValueError("factorize expects a 2D matrix")
+    csr = sp.csr_matrix(matrix, dtype=np.float64)
+    if csr.shape[0] != csr.shape[1]:
+        raise ValueError(f"factorize expects a square matrix, got shape {csr.shape}")
+    csr = csr.copy()  # private copy: the caller may mutate theirs
+    csr.sum_duplicates()
+    csr.sort_indices()
+    if not np.all(np.isfinite(csr.data)):
+        raise LinearSolverError("matrix has non-finite entries")
+    return csr
+
+
+def _equilibrate(csr: sp.csr_matrix) -> tuple[sp.csr_matrix, np.ndarray, np.ndarray]:
+    """Row-then-column scaling by the largest magnitudes: ``scaled = diag(r) A diag(c)``.
+
+    FE tangents in SI units mix wildly different scales (stiffness ~E*h, constraint blocks ~h^d),
+    which would make pivot and conditioning tests meaningless; on the equilibrated matrix they are
+    scale invariant, and both backends also get a better-conditioned system.
+    """
+    row_max = abs(csr).max(axis=1).toarray().ravel()
+    if np.any(row_max == 0):
+        raise LinearSolverError("matrix is singular: it has an empty (all-zero) row")
+    row_scale = 1.0 / row_max
+    scaled = sp.diags(row_scale) @ csr
+    col_max = abs(scaled).max(axis=0).toarray().ravel()
+    if np.any(col_max == 0):
+        raise LinearSolverError("matrix is singular: it has an empty (all-zero) column")
+    col_scale = 1.0 / col_max
+    scaled = sp.csr_matrix(scaled @ sp.diags(col_scale))
+    scaled.sort_indices()
+    return scaled, row_scale, col_scale
+
+
+def _wrap(scaled_solve: Callable[[np.ndarray], np.ndarray], row_scale: np.ndarray,
+          col_scale: np.ndarray, backend: str) -> Solve:
+    """Turn a solve with ``diag(r) A diag(c)`` into a solve with ``A``; check finiteness."""
+
+    def solve(rhs: np.ndarray) -> np.ndarray:
+        rhs = np.asarray(rhs, dtype=np.float64)
+        if rhs.shape[0] != row_scale.size:
+            raise ValueError(f"rhs has {rhs.shape[0]} rows, matrix has {row_scale.size}")
+        if rhs.ndim == 1:
+            x = col_scale * scaled_solve(row_scale * rhs)
+        else:
+            x = col_scale[:, None] * scaled_solve(row_scale[:, None] * rhs)
+        if not np.all(np.isfinite(x)):
+            raise LinearSolverError("linear solve produced non-finite values (singular matrix?)")
+        return x
+
+    solve.backend = backend  # type: ignore[attr-defined]
+    return solve
+
+
+def _factorize_scipy(scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray]:
+    """SuperLU of the equilibrated matrix; singular (to working precision) raises."""
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", spla.MatrixRankWarning)
+            lu = spla.splu(scaled.tocsc())
+    except (RuntimeError, spla.MatrixRankWarning) as error:
+        raise LinearSolverError(f"matrix is singular (SuperLU: {error})") from error
+    pivots = np.abs(lu.U.diagonal())
+    if pivots.size and pivots.min() <= _PIVOT_RATIO * pivots.max():
+        # a tiny pivot is only a hint; decide with a 1-norm condition estimate (Hager/Higham)
+        inverse = spla.LinearOperator(scaled.shape, matvec=lu.solve,
+                                      rmatvec=lambda v: lu.solve(v, trans="T"), dtype=float)
+        condition = spla.norm(scaled, 1) * spla.onenormest(inverse)
+        if not np.isfinite(condition) or condition > _CONDITION_LIMIT:
+            raise LinearSolverError(
+                f"matrix is singular to working precision (condition estimate {condition:.1e})")
+    return lu.solve
+
+
+def _factorize_pardiso(scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray]:
+    """PARDISO (own instance) of the equilibrated matrix.
+
+    PARDISO does not fail on a singular matrix: it perturbs tiny pivots (iparm(14) counts them)
+    and returns a huge wrong solution. If any pivot was perturbed we hand the verdict (and the
+    solves) to SuperLU, so a singular tangent is reported identically by both backends.
+    """
+    solver = _pypardiso.PyPardisoSolver(mtype=11)
+    try:
+        solver.factorize(scaled)
+    except Exception as error:  # PyPardisoError, ValueError on empty rows
+        _free(solver)
+        raise LinearSolverError(f"PARDISO factorization failed: {error}") from error
+    if int(solver.get_iparm(14)) > 0:
+        logger.debug("PARDISO perturbed %d pivots; re-checking with SuperLU",
+                     int(solver.get_iparm(14)))
+        _free(solver)
+        return _factorize_scipy(scaled)
+
+    def scaled_solve(rhs: np.ndarray) -> np.ndarray:
+        try:
+            # `scaled` is the very matrix we factorized, so pypardiso's content check hits and it
+            # runs the solve phase (33) only.
+            return np.asarray(solver.solve(scaled, rhs)).reshape(rhs.shape)
+        except Exception as error:
+            raise LinearSolverError(f"PARDISO solve failed: {error}") from error
+
+    # free the MKL factorization as soon as the solve callable is dropped
+    weakref.finalize(scaled_solve, _free, solver)
+    return scaled_solve
+
+
+def _free(solver) -> None:
+    try:
+        solver.free_memory(everything=False)
+    except Exception:  # pragma: no cover - best effort at interpreter shutdown
+        pass
+
+
+def factorize(matrix, backend: str | None = None) -> Solve:
+    """Factorize a square sparse (or dense) matrix and return ``solve(rhs) -> x``.
+
+    ``rhs`` may be a vector or a 2D array of right-hand sides (columns). The matrix is copied, so
+    later changes to the caller's matrix do not affect the factorization.
+
+    Raises :class:`LinearSolverError` if the matrix is singular (to working precision) or the
+    factorization fails.
+    """
+    csr = _as_square_csr(matrix)
+    name = solver_name(backend)
+    scaled, row_scale, col_scale = _equilibrate(csr)
+    if name == "pardiso":
+        scaled_solve = _factorize_pardiso(scaled)
+    else:
+        if backend is None and not os.environ.get(ENV_VARIABLE):
+            _warn_fallback_once()
+        scaled_solve = _factorize_scipy(scaled)
+    solve = _wrap(scaled_solve, row_scale, col_scale, name)
+    solve._keep = scaled_solve  # type: ignore[attr-defined]  # tie the factorization's lifetime
+    return solve
+
+
+def solve(matrix, rhs: np.ndarray, backend: str | None = None) -> np.ndarray:
+    """One-shot convenience: ``factorize(matrix, backend)(rhs)``."""
+    return factorize(matrix, backend)(rhs)

@@ -1,0 +1,128 @@
+"""Full Newton-Raphson for R(state, load_parameter) = 0 at a fixed load parameter.
+
+Convergence test
+----------------
+``||R_k|| <= max(atol, rtol * reference_norm)`` with
+
+    reference_norm = max(||R(state_0, s)||, ||dR/ds(state_0, s)|| * 1.0)
+
+Why two terms: in continuation the initial residual of a step is the *out-of-balance force* of the
+predictor, which becomes tiny for small steps (or zero when restarting from equilibrium); a
+tolerance relative to it alone would demand ever tighter absolute equilibrium as steps shrink.
+``dR/ds * 1.0`` is the force that a unit change of the load parameter produces, i.e. a scale of
+the applied loads themselves, so ``rtol`` reads as "residual small compared with the loading".
+The first term keeps the test meaningful for problems whose load derivative vanishes (pure
+displacement-free residuals, or a problem solved at fixed load). ``atol`` is a floor for round-off.
+
+Failure
+-------
+:class:`ConvergenceError` is raised on a non-finite residual, on divergence (the residual exceeds
+``divergence_factor * reference_norm``, or grows for ``max_growth`` consecutive iterations), on
+the iteration limit, and when the tangent cannot be factorized (the underlying
+:class:`LinearSolverError` is chained) — so continuation can simply cut its step back.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import linear
+from .errors import ConvergenceError, LinearSolverError
+
+
+@dataclass
+class NewtonResult:
+    """Outcome of :func:`newton`.
+
+    ``residual_norms[k]`` is ||R|| after k updates (``[0]`` is the initial residual), so
+    quadratic convergence shows as the exponent roughly doubling per entry.
+    """
+
+    state: np.ndarray
+    iterations: int
+    residual_norms: list[float] = field(default_factory=list)
+    converged: bool = True
+
+
+def problem_norm(problem) -> Callable[[np.ndarray], float]:
+    """The problem's own ``norm(vector)`` if it provides one, else the Euclidean norm."""
+    custom = getattr(problem, "norm", None)
+    if callable(custom):
+        return lambda vector: float(custom(vector))
+    return lambda vector: float(np.linalg.norm(vector))
+
+
+def reference_norm(problem, state: np.ndarray, load_parameter: float,
+                   residual: np.ndarray | None = None) -> float:
+    """max(||R(state, s)||, ||dR/ds(state, s)||): the force scale of the convergence test."""
+    norm = problem_norm(problem)
+    if residual is None:
+        residual = np.asarray(problem.residual(state, load_parameter), dtype=float)
+    load_force = np.asarray(problem.load_derivative(state, load_parameter), dtype=float) * 1.0
+    return max(norm(residual), norm(load_force))
+
+
+def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1e-9,
+           atol: float = 1e-12, max_iterations: int = 25, divergence_factor: float = 1e6,
+           max_growth: int = 4, reference: float | None = None,
+           raise_on_failure: bool = True) -> NewtonResult:
+    """Solve ``R(state, load_parameter) = 0`` for ``state`` by full Newton (tangent every step).
+
+    Parameters
+    ----------
+    problem: object with ``residual``, ``tangent``, ``load_derivative`` (see ``docs/internals.md``).
+    state: initial guess (not modified).
+    load_parameter: the fixed load parameter s.
+    rtol, atol: converged when ``||R|| <= max(atol, rtol * reference)``.
+    max_iterations: number of Newton updates allowed.
+    divergence_factor, max_growth: divergence criteria (see module docstring).
+    reference: override the force scale (continuation passes one per path to keep the
+        tolerance consistent along it); default ``max(||R0||, ||dR/ds||)``.
+    raise_on_failure: if False, return ``NewtonResult(converged=False)`` instead of raising.
+
+    Returns :class:`NewtonResult`; raises :class:`ConvergenceError` on failure.
+    """
+    norm = problem_norm(problem)
+    state = np.array(state, dtype=float, copy=True)
+    residual = np.asarray(problem.residual(state, load_parameter), dtype=float)
+    residual_norms = [norm(residual)]
+    if reference is None:
+        reference = reference_norm(problem, state, load_parameter, residual)
+    tolerance = max(atol, rtol * reference)
+
+    def fail(reason: str) -> NewtonResult:
+        message = (f"Newton failed at load parameter {load_parameter:.6g}: {reason} "
+                   f"(residual norms {', '.join(f'{r:.2e}' for r in residual_norms)}; "
+                   f"tolerance {tolerance:.2e})")
+        if raise_on_failure:
+            raise ConvergenceError(message, residual_norms, state)
+        return NewtonResult(state, len(residual_norms) - 1, residual_norms, converged=False)
+
+    if not np.isfinite(residual_norms[0]):
+        return fail("non-finite initial residual")
+    growth = 0
+    for iteration in range(1, max_iterations + 1):
+        if residual_norms[-1] <= tolerance:
+            return NewtonResult(state, iteration - 1, residual_norms, converged=True)
+        try:
+            solve = linear.factorize(problem.tangent(state, load_parameter))
+            increment = solve(-residual)
+        except LinearSolverError as error:
+            result = fail(f"tangent not factorizable ({error})")
+            return result
+        state = state + increment
+        residual = np.asarray(problem.residual(state, load_parameter), dtype=float)
+        residual_norms.append(norm(residual))
+        if not np.isfinite(residual_norms[-1]) or not np.all(np.isfinite(state)):
+            return fail("non-finite residual")
+        if residual_norms[-1] > divergence_factor * max(reference, residual_norms[0]):
+            return fail("residual diverged")
+        growth = growth + 1 if residual_norms[-1] > residual_norms[-2] else 0
+        if growth >= max_growth:
+            return fail(f"residual grew {growth} consecutive iterations")
+    if residual_norms[-1] <= tolerance:
+        return NewtonResult(state, max_iterations, residual_norms, converged=True)
+    return fail(f"no convergence in {max_iterations} iterations")

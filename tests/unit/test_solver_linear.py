@@ -1,0 +1,88 @@
+"""lce_cli.solver.linear: both backends give the same answers; singular matrices raise."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from lce_cli.solver import linear
+from lce_cli.solver.errors import LinearSolverError
+
+BACKENDS = ["scipy"] + (["pardiso"] if linear.pardiso_available() else [])
+
+
+def laplacian_2d(n: int) -> sp.csr_matrix:
+    one_d = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(n, n))
+    return sp.csr_matrix(sp.kron(sp.eye(n), one_d) + sp.kron(one_d, sp.eye(n)))
+
+
+def saddle_point(n_u: int = 30, n_p: int = 8, seed: int = 0) -> sp.csr_matrix:
+    """[[K, B^T], [B, 0]] with K SPD and B full rank: symmetric indefinite, like u-p tangents."""
+    rng = np.random.default_rng(seed)
+    a = rng.standard_normal((n_u, n_u))
+    stiffness = a @ a.T + n_u * np.eye(n_u)
+    constraint = rng.standard_normal((n_p, n_u)) * 1e-3  # badly scaled, like SI-unit FE blocks
+    return sp.csr_matrix(np.block([[stiffness, constraint.T],
+                                   [constraint, np.zeros((n_p, n_p))]]))
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+@pytest.mark.parametrize("matrix", [laplacian_2d(20), saddle_point()], ids=["laplace", "saddle"])
+def test_solution_matches_dense(backend, matrix):
+    rng = np.random.default_rng(1)
+    rhs = rng.standard_normal((matrix.shape[0], 3))
+    solve = linear.factorize(matrix, backend=backend)
+    expected = np.linalg.solve(matrix.toarray(), rhs)
+    np.testing.assert_allclose(solve(rhs), expected, rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(solve(rhs[:, 0]), expected[:, 0], rtol=1e-10, atol=1e-12)
+
+
+@pytest.mark.skipif(not linear.pardiso_available(), reason="pypardiso not importable")
+def test_backends_agree_and_env_var_forces(monkeypatch):
+    matrix = saddle_point(60, 12, seed=3)
+    rhs = np.random.default_rng(2).standard_normal(matrix.shape[0])
+    monkeypatch.setenv(linear.ENV_VARIABLE, "scipy")
+    assert linear.solver_name() == "scipy"
+    x_scipy = linear.factorize(matrix)(rhs)
+    monkeypatch.setenv(linear.ENV_VARIABLE, "pardiso")
+    assert linear.solver_name() == "pardiso"
+    solve = linear.factorize(matrix)
+    assert solve.backend == "pardiso"
+    x_pardiso = solve(rhs)
+    assert np.linalg.norm(x_pardiso - x_scipy) <= 1e-10 * np.linalg.norm(x_scipy)
+
+
+def test_independent_factorizations_do_not_interfere():
+    """pypardiso caches one matrix per instance: two live factorizations must stay distinct."""
+    first, second = laplacian_2d(10), laplacian_2d(10) * 3.0
+    solve_first, solve_second = linear.factorize(first), linear.factorize(second)
+    rhs = np.ones(first.shape[0])
+    np.testing.assert_allclose(solve_first(rhs), 3.0 * solve_second(rhs), rtol=1e-12)
+    np.testing.assert_allclose(first @ solve_first(rhs), rhs, atol=1e-10)
+
+
+def test_copy_protects_factorization():
+    matrix = laplacian_2d(6)
+    solve = linear.factorize(matrix)
+    expected = solve(np.ones(36))
+    matrix.data[:] *= 2.0
+    np.testing.assert_allclose(solve(np.ones(36)), expected)
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_singular_raises(backend):
+    exactly_singular = np.array([[1.0, 2.0], [2.0, 4.0]])
+    nearly_singular = np.array([[1.0, 2.0], [2.0, 4.0 + 1e-15]])
+    one_d_neumann = sp.diags([-1.0, 2.0, -1.0], [-1, 0, 1], shape=(50, 50)).tolil()
+    one_d_neumann[0, 0] = one_d_neumann[-1, -1] = 1.0  # constant vector in the kernel
+    for matrix in (exactly_singular, nearly_singular, one_d_neumann):
+        with pytest.raises(LinearSolverError):
+            linear.factorize(matrix, backend=backend)(np.ones(matrix.shape[0]))
+    with pytest.raises(LinearSolverError):
+        linear.factorize(sp.csr_matrix((3, 3)), backend=backend)
+
+
+def test_bad_backend_name():
+    with pytest.raises(ValueError):
+        linear.solver_name("mumps")

@@ -1,0 +1,98 @@
+"""lce_cli.solver.newton: quadratic convergence, typed failure."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from lce_cli.solver.errors import ConvergenceError
+from lce_cli.solver.newton import newton, reference_norm
+
+
+class CubicSprings:
+    """R(x, s) = A x + x**3 - s f: two coupled hardening springs (smooth, unique root)."""
+
+    size = 2
+
+    def __init__(self) -> None:
+        self.stiffness = np.array([[2.0, -1.0], [-1.0, 2.0]])
+        self.force = np.array([1.0, 2.0])
+
+    def residual(self, state, load_parameter):
+        return self.stiffness @ state + state**3 - load_parameter * self.force
+
+    def tangent(self, state, load_parameter):
+        return sp.csr_matrix(self.stiffness + np.diag(3.0 * state**2))
+
+    def load_derivative(self, state, load_parameter):
+        return -self.force
+
+    def mass(self):
+        return sp.eye(2, format="csr")
+
+
+class Arctangent:
+    """R(x) = atan(x) - 0: Newton from |x0| > 1.39 diverges (classic example)."""
+
+    size = 1
+
+    def residual(self, state, load_parameter):
+        return np.arctan(state)
+
+    def tangent(self, state, load_parameter):
+        return sp.csr_matrix(np.diag(1.0 / (1.0 + state**2)))
+
+    def load_derivative(self, state, load_parameter):
+        return np.zeros(1)
+
+    def mass(self):
+        return sp.eye(1, format="csr")
+
+
+def test_quadratic_convergence():
+    problem = CubicSprings()
+    result = newton(problem, np.zeros(2), 3.0, rtol=1e-14, atol=1e-300)
+    assert result.converged
+    np.testing.assert_allclose(problem.residual(result.state, 3.0), 0.0, atol=1e-12)
+    norms = np.array(result.residual_norms)
+    assert len(norms) == result.iterations + 1
+    # in the asymptotic range the error squares: log r_{k+1} ~ 2 log r_k (rate >= 1.8)
+    tail = norms[norms < 1.0]
+    tail = tail[tail > 1e-13]  # above round-off
+    assert len(tail) >= 3
+    rates = np.log(tail[2:] / tail[1:-1]) / np.log(tail[1:-1] / tail[:-2])
+    assert np.all(rates > 1.8), rates
+
+
+def test_reference_norm_uses_load_scale():
+    problem = CubicSprings()
+    # at equilibrium the residual vanishes; the force scale |f| remains
+    assert reference_norm(problem, np.zeros(2), 0.0) == pytest.approx(np.sqrt(5.0))
+    # starting at the solution converges in zero iterations
+    solution = newton(problem, np.zeros(2), 1.0).state
+    assert newton(problem, solution, 1.0).iterations == 0
+
+
+def test_divergence_raises_typed_error():
+    with pytest.raises(ConvergenceError) as info:
+        newton(Arctangent(), np.array([2.0]), 0.0)
+    assert len(info.value.residual_norms) >= 2
+    # and converges from inside the basin
+    assert newton(Arctangent(), np.array([1.0]), 0.0).converged
+
+
+def test_iteration_limit_and_no_raise():
+    result = newton(CubicSprings(), np.zeros(2), 50.0, max_iterations=2, raise_on_failure=False)
+    assert not result.converged and result.iterations == 2
+    with pytest.raises(ConvergenceError):
+        newton(CubicSprings(), np.zeros(2), 50.0, max_iterations=2)
+
+
+def test_singular_tangent_is_convergence_error():
+    class Flat(Arctangent):
+        def tangent(self, state, load_parameter):
+            return sp.csr_matrix(np.zeros((1, 1)))
+
+    with pytest.raises(ConvergenceError):
+        newton(Flat(), np.array([1.0]), 0.0)
