@@ -1,0 +1,231 @@
+"""Vectorised total-Lagrangian assembly of the mixed u-p solid (Q2 displacement, P1-disc pressure).
+
+Weak form.  With the displacement u (quadratic, continuous) and the pressure p (linear,
+discontinuous per element: 1, x - x_c, y - y_c[, z - z_c]) the potential
+Pi(u, p) = int_Omega0 Psi(F, p) dV, F = I + grad u (material law in
+:mod:`lce_cli.material.neo_hookean`), is stationary when
+
+    R_u(du) = int P(F, p) : grad du dV = 0          for all du (quadratic, vanishing on the clamps)
+    R_p(dp) = int dPsi/dp(F, p) dp dV = 0            for all dp (linear per element)
+
+and its consistent tangent is the symmetric saddle-point matrix
+
+    K_uu = int grad du : A : grad Du dV,   K_up = int grad du : (dP/dp) Dp dV,
+    K_pp = int d^2Psi/dp^2 dp Dp dV   (zero for the incompressible LCE).
+
+Q2/P1disc is inf-sup stable, so det F_e = 1 holds in the element mean and moments and the
+pressure is free of checkerboards; it is the element the design names.  Plane strain and
+generalised plane strain use the same 3x3 law with F_33 prescribed (1, or the eigen-stretch
+G_33 so that the out-of-plane stretch follows eq. 1).  Plane stress uses the displacement-only
+law with F_e,33 eliminated (no pressure field).
+
+Why not scikit-fem's BilinearForm: assembling the hyperelastic tangent through a generic form
+evaluates one scalar expression per pair of basis functions; contracting the tangent with the
+basis gradients as two batched BLAS products per element block is 7-20x faster, and the result
+is added into a CSR pattern computed once (``bincount`` into a fixed index map).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from skfem import CellBasis, ElementHex1, ElementHex2, ElementQuad1, ElementQuad2, MeshHex, MeshQuad
+
+from lce_cli.material.neo_hookean import (
+    MixedResponse,
+    PlaneStressResponse,
+    mixed_neo_hookean,
+    plane_stress_neo_hookean,
+)
+
+KINEMATICS = ("3d", "plane_strain", "generalized_plane_strain", "plane_stress")
+
+
+@dataclass
+class ElementFields:
+    """Per-element material and eigen-stretch data (broadcast over quadrature points)."""
+
+    shear_modulus: np.ndarray  # (ne,)
+    inv_bulk: np.ndarray  # (ne,)  1/kappa, 0 = incompressible
+    eigen_stretch: np.ndarray  # (3, 3, ne)
+
+
+class MixedAssembler:
+    """Residual and tangent of the mixed solid on one mesh, vectorised over elements and points."""
+
+    def __init__(self, mesh, kinematics: str = "3d", intorder: int = 4, chunk: int = 512,
+                 order: int = 2, displacement_only: bool = False):
+        """``order=1, displacement_only=True`` is the classic locking element (Q1, no pressure
+        field, volumetric energy evaluated pointwise): kept only to show what Q2/P1disc avoids."""
+        if kinematics not in KINEMATICS:
+            raise ValueError(f"kinematics must be one of {KINEMATICS}, got {kinematics!r}")
+        if isinstance(mesh, MeshHex):
+            element, dim = (ElementHex2() if order == 2 else ElementHex1()), 3
+        elif isinstance(mesh, MeshQuad):
+            element, dim = (ElementQuad2() if order == 2 else ElementQuad1()), 2
+        else:
+            raise TypeError("the mixed assembler takes a MeshHex (3d) or a MeshQuad (2d)")
+        if (dim == 3) != (kinematics == "3d"):
+            raise ValueError(f"a {dim}D mesh does not fit kinematics {kinematics!r}")
+        self.mesh, self.kinematics, self.dim, self.chunk = mesh, kinematics, dim, chunk
+        self.basis = CellBasis(mesh, element, intorder=intorder)
+        self.n_nodes = self.basis.N
+        self.grad = np.array([phi[0].grad for phi in self.basis.basis])  # (a, J, e, q)
+        self.dx = self.basis.dx  # (e, q)
+        self.n_elements = mesh.nelements
+        self.node_dofs = self.basis.element_dofs  # (a, e) scalar node numbers
+        self.n_local_nodes = self.node_dofs.shape[0]
+        self.displacement_only = displacement_only or kinematics == "plane_stress"
+        self.pressure_per_element = 0 if self.displacement_only else dim + 1
+        self.n_u = dim * self.n_nodes
+        self.n_p = self.pressure_per_element * self.n_elements
+        self.size = self.n_u + self.n_p
+        self.pressure_basis = self._pressure_basis()
+        # local -> global dof numbers, ordering (node a, component i) then pressure m
+        u_dofs = dim * self.node_dofs[:, None, :] + np.arange(dim)[None, :, None]
+        u_dofs = u_dofs.reshape(-1, self.n_elements)
+        p_dofs = self.n_u + (
+            self.pressure_per_element * np.arange(self.n_elements)[None, :]
+            + np.arange(self.pressure_per_element)[:, None]
+        )
+        self.local_dofs = np.vstack([u_dofs, p_dofs])  # (nl, e)
+
+    # ------------------------------------------------------------------ helpers
+    def _pressure_basis(self) -> np.ndarray:
+        """P1-disc basis 1, (x - x_c)/h at the points (physical coordinates: stable on any hex)."""
+        if self.pressure_per_element == 0:
+            return np.zeros((0, self.n_elements, self.dx.shape[1]))
+        x = self.basis.global_coordinates().value  # (dim, e, q)
+        volume = self.dx.sum(axis=1)
+        centre = np.einsum("deq,eq->de", x, self.dx) / volume
+        size = volume ** (1.0 / self.dim)
+        psi = [np.ones_like(self.dx)]
+        for d in range(self.dim):
+            psi.append((x[d] - centre[d][:, None]) / size[:, None])
+        return np.array(psi)
+
+    def split(self, full_state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Element-local displacement (a, i, e) and pressure coefficients (m, e)."""
+        u = full_state[: self.n_u]
+        u_local = u[self.dim * self.node_dofs[:, None, :] + np.arange(self.dim)[None, :, None]]
+        p_local = full_state[self.n_u :].reshape(self.n_elements, -1).T
+        return u_local, p_local
+
+    def deformation_gradient(self, u_local: np.ndarray, elements=slice(None)) -> np.ndarray:
+        """In-plane/3D F = I + grad u at the points of the selected elements."""
+        grad_u = np.einsum("aie,aJeq->iJeq", u_local[:, :, elements], self.grad[:, :, elements])
+        return grad_u + np.eye(self.dim)[:, :, None, None]
+
+    def _full_F(self, F: np.ndarray, eigen_stretch: np.ndarray) -> np.ndarray:
+        if self.dim == 3:
+            return F
+        F3 = np.zeros((3, 3) + F.shape[2:])
+        F3[:2, :2] = F
+        if self.kinematics == "generalized_plane_strain":
+            F3[2, 2] = eigen_stretch[2, 2][:, None]
+        else:
+            F3[2, 2] = 1.0
+        return F3
+
+    def response(self, full_state, fields: ElementFields, elements=slice(None),
+                 with_tangent: bool = True):
+        """Material response at the points of ``elements`` (a slice or index array)."""
+        u_local, p_local = self.split(full_state)
+        F = self.deformation_gradient(u_local, elements)
+        G = fields.eigen_stretch[:, :, elements]
+        G_inv = np.moveaxis(np.linalg.inv(np.moveaxis(G, -1, 0)), 0, -1)
+        det_G = np.linalg.det(np.moveaxis(G, -1, 0))[:, None]
+        mu = fields.shear_modulus[elements][:, None]
+        if self.kinematics == "plane_stress":
+            return plane_stress_neo_hookean(
+                F, G_inv[:2, :2, :, None], det_G, G[2, 2][:, None], mu, with_tangent
+            )
+        F3 = self._full_F(F, G)
+        inv_bulk = fields.inv_bulk[elements][:, None]
+        if self.displacement_only:
+            return self._pointwise_volumetric(F3, G_inv[:, :, :, None], det_G, mu, inv_bulk,
+                                              with_tangent)
+        pressure = np.einsum("me,meq->eq", p_local[:, elements],
+                             self.pressure_basis[:, elements])
+        return mixed_neo_hookean(F3, G_inv[:, :, :, None], det_G, pressure, mu, inv_bulk,
+                                 with_tangent)
+
+    @staticmethod
+    def _pointwise_volumetric(F, G_inv, det_G, mu, inv_bulk, with_tangent):
+        """Eliminate p = kappa (J_e - 1) at each point: Psi = W_iso + kappa/2 (J_e - 1)^2.
+
+        The mixed energy at that p already equals it, and by the envelope theorem so does P;
+        A gains c kappa J_e^2 F^-T (x) F^-T from dp/dF = kappa J_e F^-T."""
+        if np.any(inv_bulk == 0):
+            raise ValueError("a displacement-only element needs a finite bulk modulus")
+        probe = mixed_neo_hookean(F, G_inv, det_G, np.zeros_like(det_G * inv_bulk), mu,
+                                  inv_bulk, with_tangent=False)
+        pressure = (probe.elastic_jacobian - 1.0) / inv_bulk
+        resp = mixed_neo_hookean(F, G_inv, det_G, pressure, mu, inv_bulk, with_tangent)
+        if with_tangent:
+            F_inv_T = resp.pressure_coupling / (det_G * resp.elastic_jacobian)
+            resp.tangent = resp.tangent + (det_G / inv_bulk * resp.elastic_jacobian**2) * np.einsum(
+                "iJ...,kL...->iJkL...", F_inv_T, F_inv_T)
+        return resp
+
+    def _chunks(self):
+        for start in range(0, self.n_elements, self.chunk):
+            yield slice(start, min(start + self.chunk, self.n_elements))
+
+    # ------------------------------------------------------------------ forms
+    def energy(self, full_state: np.ndarray, fields: ElementFields) -> float:
+        total = 0.0
+        for elements in self._chunks():
+            resp = self.response(full_state, fields, elements, with_tangent=False)
+            total += float(np.sum(resp.energy * self.dx[elements]))
+        return total
+
+    def residual(self, full_state: np.ndarray, fields: ElementFields) -> np.ndarray:
+        """Full residual vector (internal forces and constraint residuals)."""
+        local = np.empty((self.local_dofs.shape[0], self.n_elements))
+        d = self.dim
+        for elements in self._chunks():
+            resp = self.response(full_state, fields, elements, with_tangent=False)
+            dx = self.dx[elements]
+            P = resp.stress[:d, :d]
+            f_u = np.einsum("iJeq,aJeq->aie", P * dx, self.grad[:, :, elements])
+            local[: self.n_local_nodes * d, elements] = f_u.reshape(-1, f_u.shape[-1])
+            if self.pressure_per_element:
+                f_p = np.einsum("eq,meq->me", resp.constraint * dx,
+                                self.pressure_basis[:, elements])
+                local[self.n_local_nodes * d :, elements] = f_p
+        return np.bincount(self.local_dofs.ravel(), weights=local.ravel(), minlength=self.size)
+
+    def element_matrices(self, full_state: np.ndarray, fields: ElementFields) -> np.ndarray:
+        """Element tangents (e, nl, nl), in the ordering of ``local_dofs``."""
+        d, na = self.dim, self.n_local_nodes
+        nu_loc = na * d
+        nl = self.local_dofs.shape[0]
+        out = np.empty((self.n_elements, nl, nl))
+        for elements in self._chunks():
+            resp = self.response(full_state, fields, elements, with_tangent=True)
+            dx = self.dx[elements]
+            grad = self.grad[:, :, elements]
+            A = resp.tangent[:d, :d, :d, :d]
+            ne = dx.shape[0]
+            # B[e, a, i, k, q, L] = sum_J grad[a, J] A[i, J, k, L]
+            B = np.einsum("aJeq,iJkLeq->eaikqL", grad, A, optimize=True)
+            B = B.reshape(ne, na * d * d, -1)
+            W = np.einsum("bLeq,eq->eqLb", grad, dx).reshape(ne, -1, na)
+            K = np.matmul(B, W).reshape(ne, na, d, d, na)  # (e, a, i, k, b)
+            out[elements, :nu_loc, :nu_loc] = K.transpose(0, 1, 2, 4, 3).reshape(ne, nu_loc,
+                                                                                  nu_loc)
+            if self.pressure_per_element:
+                psi = self.pressure_basis[:, elements]
+                C = resp.pressure_coupling[:d, :d] * dx
+                K_up = np.einsum("aJeq,iJeq,meq->eaim", grad, C, psi, optimize=True)
+                K_up = K_up.reshape(ne, nu_loc, -1)
+                K_pp = np.einsum("eq,meq,neq->emn", resp.constraint_pressure * dx, psi, psi)
+                out[elements, :nu_loc, nu_loc:] = K_up
+                out[elements, nu_loc:, :nu_loc] = K_up.transpose(0, 2, 1)
+                out[elements, nu_loc:, nu_loc:] = K_pp
+        return out
+
+    def point_response(self, full_state, fields: ElementFields) -> MixedResponse | PlaneStressResponse:
+        return self.response(full_state, fields, slice(None), with_tangent=False)

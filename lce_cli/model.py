@@ -1,0 +1,215 @@
+"""The finite-element model as the abstract problem the solvers see.
+
+A :class:`FEProblem` joins the assembler (:mod:`lce_cli.forms.mixed`), the material regions,
+the thermal load (eq. 1 mapped to a smooth load parameter s in [0, 1]) and the constraints,
+and exposes residual R(x, s), tangent dR/dx, load derivative dR/ds and a mass metric on the
+*free* unknowns x only.
+
+Constraints are of the form u_full = x[map] + offset(s): a dof is fixed (map = -1, value from
+``offset``), free, or tied to a free master dof with an offset (periodic cells, rotation
+locks).  Because each full dof maps to at most one free unknown with coefficient 1, the
+reduced system T^T K T is assembled directly by scattering element entries into a CSR pattern
+computed once; no sparse matrix product per Newton iteration.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import BilinearForm, asm
+
+from lce_cli.forms.mixed import ElementFields, MixedAssembler
+from lce_cli.material.thermo import ThermalLoad
+
+
+@dataclass
+class Region:
+    """A set of elements with one material; ``thermal`` regions carry the LCE eigen-stretch."""
+
+    name: str
+    elements: np.ndarray
+    shear_modulus: float
+    inv_bulk: float = 0.0
+    thermal: bool = True
+    load: ThermalLoad | None = None  # the region's own director / curve (defaults to the model's)
+
+
+@dataclass
+class Constraints:
+    """Fixed dofs and ties on the displacement dofs of the full numbering."""
+
+    size: int
+    fixed: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    tie_slaves: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    tie_masters: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    offset: Callable[[float], np.ndarray] | None = None  # full-size prescribed part u_D(s)
+
+    def reduction_map(self) -> np.ndarray:
+        """Free index of every full dof (-1 where fixed); ties point at their master's index."""
+        state = np.zeros(self.size, dtype=int)  # 0 free, 1 fixed, 2 slave
+        state[self.fixed] = 1
+        state[self.tie_slaves] = 2
+        master_of = np.arange(self.size)
+        master_of[self.tie_slaves] = self.tie_masters
+        for _ in range(4):  # resolve chains of ties (corners of periodic cells)
+            master_of = master_of[master_of]
+        state[self.tie_slaves[state[master_of[self.tie_slaves]] == 1]] = 1
+        free = np.flatnonzero(state == 0)
+        mapping = -np.ones(self.size, dtype=int)
+        mapping[free] = np.arange(free.size)
+        slaves = np.flatnonzero(state == 2)
+        mapping[slaves] = mapping[master_of[slaves]]
+        return mapping
+
+    def prescribed(self, load_parameter: float) -> np.ndarray:
+        if self.offset is None:
+            return np.zeros(self.size)
+        return self.offset(load_parameter)
+
+
+class _ReducedPattern:
+    """Scatter map from element matrix entries to the data array of a fixed reduced CSR."""
+
+    def __init__(self, local_dofs: np.ndarray, mapping: np.ndarray, n_free: int):
+        rows = mapping[local_dofs]  # (nl, e)
+        nl = rows.shape[0]
+        r = np.broadcast_to(rows.T[:, :, None], (rows.shape[1], nl, nl)).ravel()
+        c = np.broadcast_to(rows.T[:, None, :], (rows.shape[1], nl, nl)).ravel()
+        self.valid = np.flatnonzero((r >= 0) & (c >= 0))
+        keys = r[self.valid].astype(np.int64) * n_free + c[self.valid]
+        unique, self.inverse = np.unique(keys, return_inverse=True)
+        indices = (unique % n_free).astype(np.int32)
+        row_of = unique // n_free
+        indptr = np.zeros(n_free + 1, dtype=np.int64)
+        np.add.at(indptr, row_of + 1, 1)
+        self.indptr, self.indices = np.cumsum(indptr), indices
+        self.n_free = n_free
+
+    def assemble(self, element_matrices: np.ndarray) -> sp.csr_matrix:
+        data = np.bincount(self.inverse, weights=element_matrices.ravel()[self.valid],
+                           minlength=self.indices.size)
+        return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n_free,) * 2)
+
+
+class FEProblem:
+    """Residual, tangent, load derivative and mass of the solid on its free unknowns."""
+
+    def __init__(
+        self,
+        assembler: MixedAssembler,
+        regions: list[Region],
+        load: ThermalLoad,
+        constraints: Constraints,
+        extra_terms: list | None = None,
+    ):
+        self.assembler, self.regions, self.load = assembler, regions, load
+        self.constraints, self.extra_terms = constraints, list(extra_terms or [])
+        n_u = assembler.n_u
+        u_map = constraints.reduction_map()
+        n_free_u = int(u_map.max()) + 1
+        p_map = n_free_u + np.arange(assembler.n_p)
+        self.mapping = np.concatenate([u_map, p_map])
+        self.size = n_free_u + assembler.n_p
+        self.n_free_displacement = n_free_u
+        self._pattern = _ReducedPattern(assembler.local_dofs, self.mapping, self.size)
+        self._mapped = np.flatnonzero(self.mapping >= 0)
+        ne = assembler.n_elements
+        self._mu = np.zeros(ne)
+        self._inv_bulk = np.zeros(ne)
+        self._thermal = np.zeros(ne, dtype=bool)
+        covered = np.zeros(ne, dtype=bool)
+        for region in regions:
+            self._mu[region.elements] = region.shear_modulus
+            self._inv_bulk[region.elements] = region.inv_bulk
+            self._thermal[region.elements] = region.thermal
+            covered[region.elements] = True
+        if not covered.all():
+            raise ValueError("every element must belong to a region")
+        self.timing = {"assembly": 0.0, "residuals": 0, "tangents": 0}
+        self._n_u = n_u
+        self._fields_cache: tuple[float, ElementFields] | None = None
+        self._mass = None
+
+    # ----------------------------------------------------------- state <-> fields
+    def fields(self, load_parameter: float) -> ElementFields:
+        if self._fields_cache is not None and self._fields_cache[0] == load_parameter:
+            return self._fields_cache[1]
+        ne = self.assembler.n_elements
+        G = np.broadcast_to(np.eye(3)[:, :, None], (3, 3, ne)).copy()
+        for region in self.regions:
+            if region.thermal:
+                G[:, :, region.elements] = (region.load or self.load).eigen_stretch_at(
+                    load_parameter)[:, :, None]
+        fields = ElementFields(self._mu, self._inv_bulk, G)
+        self._fields_cache = (load_parameter, fields)
+        return fields
+
+    def full_state(self, state: np.ndarray, load_parameter: float) -> np.ndarray:
+        """Full dof vector (all displacements, all pressures) of the free unknowns."""
+        full = np.zeros(self.assembler.size)
+        full[self._mapped] = state[self.mapping[self._mapped]]
+        full[: self._n_u] += self.constraints.prescribed(load_parameter)
+        return full
+
+    def reduce(self, full_vector: np.ndarray) -> np.ndarray:
+        """T^T f: sum full-dof contributions onto the free unknowns."""
+        return np.bincount(self.mapping[self._mapped], weights=full_vector[self._mapped],
+                           minlength=self.size)
+
+    def initial_state(self) -> np.ndarray:
+        """Zero displacement and zero pressure (det G != 1 under the additive convention)."""
+        return np.zeros(self.size)
+
+    # ----------------------------------------------------------- Problem protocol
+    def residual(self, state: np.ndarray, load_parameter: float) -> np.ndarray:
+        start = time.perf_counter()
+        full = self.full_state(state, load_parameter)
+        vector = self.assembler.residual(full, self.fields(load_parameter))
+        for term in self.extra_terms:
+            vector[: self._n_u] += term.residual(full[: self._n_u])
+        self.timing["assembly"] += time.perf_counter() - start
+        self.timing["residuals"] += 1
+        return self.reduce(vector)
+
+    def tangent(self, state: np.ndarray, load_parameter: float) -> sp.csr_matrix:
+        start = time.perf_counter()
+        full = self.full_state(state, load_parameter)
+        matrix = self._pattern.assemble(
+            self.assembler.element_matrices(full, self.fields(load_parameter)))
+        for term in self.extra_terms:
+            matrix = matrix + self._reduce_coo(*term.tangent(full[: self._n_u]))
+        self.timing["assembly"] += time.perf_counter() - start
+        self.timing["tangents"] += 1
+        return matrix
+
+    def _reduce_coo(self, rows, cols, values) -> sp.csr_matrix:
+        r, c = self.mapping[rows], self.mapping[cols]
+        keep = (r >= 0) & (c >= 0)
+        return sp.csr_matrix((values[keep], (r[keep], c[keep])), shape=(self.size,) * 2)
+
+    def load_derivative(self, state: np.ndarray, load_parameter: float) -> np.ndarray:
+        """dR/ds by a central difference in s (R is smooth in s: the load is linear in r)."""
+        step = 1e-6
+        plus = self.residual(state, load_parameter + step)
+        minus = self.residual(state, load_parameter - step)
+        return (plus - minus) / (2.0 * step)
+
+    def mass(self) -> sp.csr_matrix:
+        """Consistent L2 mass on the free displacements, zero on the pressures."""
+        if self._mass is None:
+            scalar = asm(BilinearForm(lambda u, v, w: u * v), self.assembler.basis)
+            dim = self.assembler.dim
+            vector_mass = sp.kron(scalar, sp.eye(dim)).tocoo()
+            self._mass = self._reduce_coo(vector_mass.row, vector_mass.col, vector_mass.data)
+        return self._mass
+
+    def energy(self, state: np.ndarray, load_parameter: float) -> float:
+        full = self.full_state(state, load_parameter)
+        return self.assembler.energy(full, self.fields(load_parameter))
+
+
+__all__ = ["Constraints", "FEProblem", "Region"]
