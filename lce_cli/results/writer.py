@@ -1,0 +1,278 @@
+"""Step-by-step HDF5 writer for one run: ``OUT/results.h5``.
+
+Why this layout: a run can be long and can be interrupted (Ctrl-C, a killed job, a diverged
+solver). Every converged step is therefore written and flushed at once, so whatever has been
+computed stays readable, and :func:`lce_cli.results.reader.read_results` works on the
+truncated file. The layout is the contract other tools rely on (``docs/internals.md``)::
+
+    /                     attrs: case (resolved case as JSON), scene, lce_version, format
+    /mesh/points          (n, dim) float
+    /mesh/cells           (m, k) int, attr cell_type (meshio name: "hexahedron", "quad", ...)
+    /path/<name>          (n_steps,) float, one value per converged step, NaN where a name was
+                          not reported at a step; all path datasets have the same length
+    /step_index           (n_steps,) int, the step number of each path entry
+    /steps/<k>/<field>    nodal (attr kind="point") or cell (attr kind="cell") fields of step k;
+                          the group's attrs hold that step's path values
+    /modes/<i>/<field>    buckling / stability modes; the group's attrs hold e.g. the eigenvalue
+    /tables/<name>        extra arrays (contact pressure along the wall, ...)
+
+Cells must be in VTK/XDMF node order (what meshio uses), so that ``results.xdmf`` can point
+at ``/mesh/cells`` directly.
+
+h5py is imported inside the writer: importing :mod:`lce_cli.results` stays cheap.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from pathlib import Path
+from types import TracebackType
+from typing import Any
+
+import numpy as np
+
+from lce_cli.results._jsonable import dumps
+
+RESULTS_FILE = "results.h5"
+FORMAT_VERSION = 1
+
+
+def _scene_name(case: Mapping[str, Any]) -> str:
+    """The scene name from a resolved case dict (``scene: name`` or ``scene: {name: ...}``)."""
+    scene = case.get("scene")
+    if isinstance(scene, str):
+        return scene
+    if isinstance(scene, Mapping) and isinstance(scene.get("name"), str):
+        return scene["name"]
+    return "unknown"
+
+
+def _attr_value(value: Any) -> Any:
+    """An HDF5-storable attribute value (nested / non-numeric values become JSON text)."""
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, float, np.integer, np.floating, str)):
+        return value
+    array = np.asarray(value)
+    if array.dtype.kind in "biuf" and array.ndim <= 1:
+        return array
+    return dumps(value)
+
+
+class ResultsWriter:
+    """Writes ``results.h5`` for one run, one converged step at a time.
+
+    Use as a context manager so the file is closed even when the run raises::
+
+        with ResultsWriter(out, case, points, cells, "hexahedron") as writer:
+            writer.write_step(0, {"temperature": 25.0}, {"displacement": u})
+
+    Opening truncates an existing ``results.h5`` in ``out_dir``: a results file always
+    describes exactly one run.
+    """
+
+    def __init__(
+        self,
+        out_dir: str | Path,
+        case: Mapping[str, Any],
+        points: np.ndarray,
+        cells: np.ndarray,
+        cell_type: str,
+        *,
+        scene: str | None = None,
+    ) -> None:
+        import h5py
+
+        from lce_cli import __version__
+
+        self.out_dir = Path(out_dir)
+        self.out_dir.mkdir(parents=True, exist_ok=True)
+        self.path = self.out_dir / RESULTS_FILE
+        points = np.asarray(points, dtype=float)
+        cells = np.asarray(cells)
+        if points.ndim != 2 or points.shape[1] not in (1, 2, 3):
+            raise ValueError(f"points must have shape (n, 1|2|3), got {points.shape}")
+        if cells.ndim != 2 or cells.dtype.kind not in "iu":
+            raise ValueError(f"cells must be an integer array (m, k), got {cells.dtype} "
+                             f"{cells.shape}")
+        if cells.size and (cells.min() < 0 or cells.max() >= len(points)):
+            raise ValueError("cells refer to points that do not exist")
+        self.n_points = len(points)
+        self.n_cells = len(cells)
+        self._file = h5py.File(self.path, "w")
+        self._file.attrs["case"] = dumps(dict(case))
+        self._file.attrs["scene"] = scene if scene is not None else _scene_name(case)
+        self._file.attrs["lce_version"] = __version__
+        self._file.attrs["format"] = FORMAT_VERSION
+        mesh = self._file.create_group("mesh")
+        mesh.create_dataset("points", data=points)
+        mesh.create_dataset("cells", data=cells.astype(np.int64))
+        mesh["cells"].attrs["cell_type"] = cell_type
+        self._path = self._file.create_group("path")
+        self._steps = self._file.create_group("steps")
+        self._modes = self._file.create_group("modes")
+        self._step_index = self._file.create_dataset(
+            "step_index", shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(256,)
+        )
+        self._n_steps = 0
+        self._file.flush()
+
+    # -- context manager -------------------------------------------------------------------
+    def __enter__(self) -> ResultsWriter:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        traceback: TracebackType | None,
+    ) -> None:
+        self.close()
+
+    @property
+    def closed(self) -> bool:
+        """True once :meth:`close` has run."""
+        return not bool(self._file)
+
+    @property
+    def n_steps(self) -> int:
+        """Number of steps written so far."""
+        return self._n_steps
+
+    # -- steps -----------------------------------------------------------------------------
+    def write_step(
+        self,
+        step: int,
+        path_values: Mapping[str, float],
+        point_fields: Mapping[str, np.ndarray] | None = None,
+        cell_fields: Mapping[str, np.ndarray] | None = None,
+    ) -> None:
+        """Record one converged step and flush, so an interrupted run keeps it.
+
+        ``path_values`` are the scalars of the equilibrium path (temperature, load parameter,
+        the scene's quantities). A name first reported at a later step gets NaN for the
+        earlier steps; a name missing at this step gets NaN, so every ``path/<name>`` has one
+        entry per step and entry ``i`` belongs to ``step_index[i]``.
+        """
+        step = int(step)
+        if str(step) in self._steps:
+            raise ValueError(f"step {step} was already written")
+        point_fields = dict(point_fields or {})
+        cell_fields = dict(cell_fields or {})
+        both = set(point_fields) & set(cell_fields)
+        if both:
+            raise ValueError(f"fields {sorted(both)} given both as point and cell fields")
+        values = {str(name): float(value) for name, value in path_values.items()}
+        for name in values:
+            self._check_name(name)
+
+        # Fields first, path entries and step_index last: a reader takes step_index as the
+        # list of complete steps.
+        group = self._steps.create_group(str(step))
+        group.attrs["step"] = step
+        for name, value in values.items():
+            group.attrs[name] = value
+        for kind, fields, rows in (
+            ("point", point_fields, self.n_points),
+            ("cell", cell_fields, self.n_cells),
+        ):
+            for name, data in fields.items():
+                self._check_name(name)
+                data = np.asarray(data)
+                if data.ndim == 0 or data.shape[0] != rows:
+                    raise ValueError(
+                        f"{kind} field {name!r} of step {step} has shape {data.shape}; "
+                        f"expected {rows} rows (one per {kind})"
+                    )
+                dataset = group.create_dataset(name, data=data)
+                dataset.attrs["kind"] = kind
+
+        index = self._n_steps
+        for name in values:
+            if name not in self._path:
+                self._path.create_dataset(
+                    name, shape=(index,), maxshape=(None,), dtype=float, chunks=(256,),
+                    fillvalue=np.nan,
+                )
+        for name, dataset in self._path.items():
+            dataset.resize((index + 1,))
+            dataset[index] = values.get(name, np.nan)
+        self._step_index.resize((index + 1,))
+        self._step_index[index] = step
+        self._n_steps = index + 1
+        self._file.flush()
+
+    # -- modes and tables ------------------------------------------------------------------
+    def write_mode(
+        self,
+        index: int,
+        fields: Mapping[str, np.ndarray],
+        attrs: Mapping[str, Any] | None = None,
+    ) -> None:
+        """Store mode ``index`` (e.g. a buckling mode) as ``modes/<index>/<field>``.
+
+        ``attrs`` carry what the mode means (eigenvalue, critical temperature, the step it
+        was computed at). A field with one row per point is tagged ``kind="point"``, one with a
+        row per cell ``kind="cell"``; anything else is stored as is with ``kind="other"``.
+        """
+        name = str(int(index))
+        if name in self._modes:
+            del self._modes[name]
+        group = self._modes.create_group(name)
+        for key, value in (attrs or {}).items():
+            group.attrs[str(key)] = _attr_value(value)
+        for field, data in fields.items():
+            self._check_name(field)
+            data = np.asarray(data)
+            dataset = group.create_dataset(field, data=data)
+            dataset.attrs["kind"] = self._kind_of(data)
+        self._file.flush()
+
+    def write_array(
+        self,
+        name: str,
+        values: np.ndarray,
+        attrs: Mapping[str, Any] | None = None,
+    ) -> None:
+        """Store an extra table under ``tables/<name>`` (``name`` may contain ``/``).
+
+        For data that is not a path scalar or a mesh field, e.g. the contact pressure along
+        the wall at the last step. A leading ``tables/`` is accepted. Rewriting a name
+        replaces it.
+        """
+        key = name.strip("/")
+        if key.startswith("tables/"):
+            key = key[len("tables/"):]
+        parts = key.split("/")
+        if not key or any(part in ("", ".", "..") for part in parts):
+            raise ValueError(f"invalid table name {name!r}")
+        full = "tables/" + key
+        if full in self._file:
+            del self._file[full]
+        dataset = self._file.create_dataset(full, data=np.asarray(values))
+        for attr, value in (attrs or {}).items():
+            dataset.attrs[str(attr)] = _attr_value(value)
+        self._file.flush()
+
+    def flush(self) -> None:
+        """Push everything written so far to disk."""
+        self._file.flush()
+
+    def close(self) -> None:
+        """Flush and close the file (idempotent)."""
+        if self._file:
+            self._file.flush()
+            self._file.close()
+
+    # -- helpers ---------------------------------------------------------------------------
+    def _kind_of(self, data: np.ndarray) -> str:
+        if data.ndim >= 1 and data.shape[0] == self.n_points:
+            return "point"
+        if data.ndim >= 1 and data.shape[0] == self.n_cells:
+            return "cell"
+        return "other"
+
+    @staticmethod
+    def _check_name(name: str) -> None:
+        if not name or "/" in name or name in (".", ".."):
+            raise ValueError(f"invalid field or path name {name!r} (no '/', not empty)")
