@@ -96,7 +96,7 @@ class MixedAssembler:
         """P1-disc basis 1, (x - x_c)/h at the points (physical coordinates: stable on any hex)."""
         if self.pressure_per_element == 0:
             return np.zeros((0, self.n_elements, self.dx.shape[1]))
-        x = self.basis.global_coordinates().value  # (dim, e, q)
+        x = np.asarray(self.basis.global_coordinates())  # (dim, e, q)
         volume = self.dx.sum(axis=1)
         centre = np.einsum("deq,eq->de", x, self.dx) / volume
         size = volume ** (1.0 / self.dim)
