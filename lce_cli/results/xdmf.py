@@ -75,39 +75,49 @@ def _data_item(parent: ET.Element, dataset: Any) -> ET.Element:
     return item
 
 
+def paraview_array(data: np.ndarray) -> tuple[np.ndarray, str, bool]:
+    """``data`` (rows first) in a shape ParaView understands, its XDMF AttributeType, and
+    whether it had to be changed: 2-vectors -> 3, 2×2 / 3×3 tensors -> 9 components,
+    booleans -> uint8, higher ranks flattened per row.
+    """
+    data = np.asarray(data)
+    rows, shape = data.shape[0], data.shape[1:]
+    if data.dtype.kind == "b":  # XDMF has no boolean type
+        flags = data.astype(np.uint8)
+        if flags.ndim == 1:
+            return flags, "Scalar", True
+        return paraview_array(flags.reshape(rows, -1))[0], "Matrix", True
+    if shape in ((), (1,)):
+        return data, "Scalar", False
+    if shape == (3,):
+        return data, "Vector", False
+    if shape == (6,):
+        return data, "Tensor6", False
+    if shape == (9,):
+        return data, "Tensor", False
+    if shape == (2,):
+        padded = np.zeros((rows, 3), dtype=data.dtype)
+        padded[:, :2] = data
+        return padded, "Vector", True
+    if shape in ((2, 2), (3, 3)):
+        padded = np.zeros((rows, 3, 3), dtype=data.dtype)
+        padded[:, : shape[0], : shape[1]] = data
+        return padded.reshape(rows, 9), "Tensor", True
+    if len(shape) == 1:
+        return data, "Matrix", False
+    return data.reshape(rows, -1), "Matrix", True
+
+
 def _viewable(group: Any, name: str) -> tuple[Any, str]:
     """The dataset ParaView should read for field ``name`` of ``group`` and its AttributeType.
 
     Creates the padded / reshaped copy ``<name>_xyz`` when the field's shape needs one.
     """
     dataset = group[name]
-    shape = dataset.shape[1:]
-    rows = dataset.shape[0]
-    if dataset.dtype.kind == "b":  # XDMF has no boolean type
-        flags = dataset[()].astype(np.uint8)
-        if flags.ndim == 1:
-            return _derived(group, name, flags), "Scalar"
-        return _derived(group, name, flags.reshape(rows, -1)), "Matrix"
-    if shape in ((), (1,)):
-        return dataset, "Scalar"
-    if shape == (3,):
-        return dataset, "Vector"
-    if shape == (6,):
-        return dataset, "Tensor6"
-    if shape == (9,):
-        return dataset, "Tensor"
-    data = dataset[()]
-    if shape == (2,):
-        padded = np.zeros((rows, 3), dtype=data.dtype)
-        padded[:, : shape[0]] = data
-        return _derived(group, name, padded), "Vector"
-    if shape in ((2, 2), (3, 3)):
-        padded = np.zeros((rows, 3, 3), dtype=data.dtype)
-        padded[:, : shape[0], : shape[1]] = data
-        return _derived(group, name, padded.reshape(rows, 9)), "Tensor"
-    if len(shape) == 1:
-        return dataset, "Matrix"
-    return _derived(group, name, data.reshape(rows, -1)), "Matrix"
+    data, attribute_type, changed = paraview_array(dataset[()])
+    if not changed:
+        return dataset, attribute_type
+    return _derived(group, name, data), attribute_type
 
 
 def _derived(group: Any, name: str, data: np.ndarray) -> Any:
@@ -248,7 +258,8 @@ def write_xdmf(out_dir: str | Path) -> Path:
 def export_vtu(out_dir: str | Path, step: int) -> Path:
     """Write step ``step`` as ``out_dir/step_<step>.vtu`` (one self-contained VTK file).
 
-    For tools that do not read XDMF; uses meshio.
+    For tools that do not read XDMF; uses meshio. Fields are shaped as in ``results.xdmf``
+    (2-vectors padded to 3 components, tensors as 9 components).
     """
     import meshio
 
@@ -257,8 +268,9 @@ def export_vtu(out_dir: str | Path, step: int) -> Path:
     results = read_results(out_dir)
     fields = results.step_fields(step)
     kinds = results.step_field_kinds(step)
-    point_data = {name: data for name, data in fields.items() if kinds[name] == "point"}
-    cell_data = {name: [data] for name, data in fields.items() if kinds[name] == "cell"}
+    shaped = {name: paraview_array(data)[0] for name, data in fields.items()}
+    point_data = {name: data for name, data in shaped.items() if kinds[name] == "point"}
+    cell_data = {name: [data] for name, data in shaped.items() if kinds[name] == "cell"}
     mesh = meshio.Mesh(
         results.points,
         [(results.cell_type, results.cells)],
