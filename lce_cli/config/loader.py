@@ -1,0 +1,258 @@
+"""Reading a case: YAML or dict, ``--set`` overrides, scene defaults, validation.
+
+Everything that can go wrong on the way ends as one ``CaseError`` whose text names the file, the
+key path, the value given and what is allowed, so the CLI never needs to show a traceback for a
+mistake in a case file.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import typing
+from collections.abc import Iterable, Mapping
+from pathlib import Path
+from typing import Any
+
+import yaml
+from pydantic import BaseModel, ValidationError
+
+from lce_cli.config.defaults import SCENE_DEFAULTS, SCENE_ONLY_SECTIONS
+from lce_cli.config.errors import CaseError
+from lce_cli.config.schema import CASE_CLASSES, SCENES, Case
+
+Overrides = Iterable[str] | Mapping[str, Any] | None
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` that rejects duplicate keys, which PyYAML would silently collapse."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: set[Any] = set()
+        for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                continue
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}", key_node.start_mark
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+def show(value: Any) -> str:
+    """A value as the user would recognise it in a message (strings quoted), kept short."""
+    if isinstance(value, str):
+        text = repr(value)
+    elif isinstance(value, (bool, list, dict)) or value is None:
+        text = yaml.safe_dump(value, default_flow_style=True, width=10_000)
+        text = text.strip().removesuffix("...").strip()
+    else:
+        text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
+
+
+def suggest(word: Any, choices: Iterable[str]) -> str:
+    """' did you mean 'x'?' for a near miss (case-insensitive), or ''."""
+    if not isinstance(word, str):
+        return ""
+    by_lower = {choice.lower(): choice for choice in choices}
+    matches = difflib.get_close_matches(word.lower(), list(by_lower), n=1, cutoff=0.6)
+    return f" did you mean '{by_lower[matches[0]]}'?" if matches else ""
+
+
+def deep_merge(base: Mapping[str, Any], update: Mapping[str, Any]) -> dict[str, Any]:
+    """``update`` over ``base``: mappings merge key by key, anything else replaces."""
+    merged = copy.deepcopy(dict(base))
+    for key, value in update.items():
+        if isinstance(value, Mapping) and isinstance(merged.get(key), Mapping):
+            merged[key] = deep_merge(merged[key], value)
+        else:
+            merged[key] = copy.deepcopy(value)
+    return merged
+
+
+def _set_path(tree: dict[str, Any], keys: list[str], value: Any, origin: str) -> None:
+    node = tree
+    for depth, key in enumerate(keys[:-1]):
+        child = node.setdefault(key, {})
+        if not isinstance(child, dict):
+            section = ".".join(keys[: depth + 1])
+            raise CaseError(f"{origin}: {section} is a value ({show(child)}), not a section")
+        node = child
+    node[keys[-1]] = value
+
+
+def parse_overrides(overrides: Overrides) -> dict[str, Any]:
+    """``["lce.E=60kPa", "lce.director=[1,0,0]"]`` or ``{"lce.E": ...}`` as a nested dict.
+
+    Values given as strings are parsed as YAML, so lists, numbers and booleans come out typed.
+    """
+    tree: dict[str, Any] = {}
+    if overrides is None:
+        return tree
+    if isinstance(overrides, Mapping):
+        items = [(str(key), value, f"override {key!r}") for key, value in overrides.items()]
+    else:
+        if isinstance(overrides, str):
+            overrides = [overrides]
+        items = []
+        for text in overrides:
+            key, separator, raw = str(text).partition("=")
+            if not separator or not key.strip():
+                raise CaseError(
+                    f"--set {text!r}: expected key.path=value (e.g. --set lce.E=60kPa)"
+                )
+            try:
+                value = yaml.safe_load(raw)
+            except yaml.YAMLError:
+                raise CaseError(
+                    f"--set {text!r}: the value {raw!r} is not valid YAML", key=key.strip()
+                ) from None
+            items.append((key.strip(), value, f"--set {text!r}"))
+    for key, value, origin in items:
+        keys = key.split(".")
+        if any(not part for part in keys):
+            raise CaseError(f"{origin}: {key!r} is not a key path like lce.E")
+        _set_path(tree, keys, value, origin)
+    return tree
+
+
+def _read_yaml(path: Path, label: str) -> Any:
+    if not path.exists():
+        raise CaseError(f"case file not found (looked for {path.resolve()})", file=label)
+    if path.is_dir():
+        raise CaseError("is a directory, expected a YAML case file", file=label)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as error:
+        raise CaseError(f"cannot read the case file: {error}", file=label) from None
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        problem = getattr(error, "problem", None) or str(error)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise CaseError(f"YAML syntax error{where}: {problem}", file=label) from None
+
+
+def _section_model(case_class: type[BaseModel], path: tuple[Any, ...]) -> type[BaseModel] | None:
+    """The pydantic model that validates the section at ``path`` (None if it is not a model)."""
+    model: type[BaseModel] = case_class
+    for part in path:
+        if not isinstance(part, str) or part not in model.model_fields:
+            return None
+        annotation = model.model_fields[part].annotation
+        candidates = typing.get_args(annotation) or (annotation,)
+        models = [c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)]
+        if not models:
+            return None
+        model = models[0]
+    return model
+
+
+def _dotted(loc: Iterable[Any]) -> str:
+    text = ""
+    for part in loc:
+        text += f"[{part}]" if isinstance(part, int) else (f".{part}" if text else str(part))
+    return text
+
+
+def _from_validation_error(
+    error: ValidationError, case_class: type[Case], scene: str
+) -> CaseError:
+    """The first pydantic error as a CaseError with the dotted key path and the allowed values."""
+    first = error.errors(include_url=False)[0]
+    loc = tuple(first["loc"])
+    kind = first["type"]
+    context = first.get("ctx") or {}
+    given = first.get("input")
+    if kind == "lce_value":
+        if "key" in context:
+            loc = (*loc, context["key"])
+        return CaseError(str(context["message"]), key=_dotted(loc))
+    if kind == "extra_forbidden":
+        parent = _section_model(case_class, loc[:-1])
+        allowed = list(parent.model_fields) if parent else []
+        where = f"in {_dotted(loc[:-1])}" if loc[:-1] else "at the top level"
+        return CaseError(
+            f"unknown key;{suggest(loc[-1], allowed)} allowed {where}: {', '.join(allowed)}",
+            key=_dotted(loc),
+        )
+    if kind == "missing":
+        return CaseError("required key is missing", key=_dotted(loc))
+    if kind == "literal_error":
+        expected = str(context.get("expected", ""))
+        choices = [choice.strip().strip("'") for choice in expected.replace(" or ", ",").split(",")]
+        if loc == ("model",):
+            reason = f"is not available for scene '{scene}'"
+        else:
+            reason = "is not allowed"
+        return CaseError(
+            f"{show(given)} {reason};{suggest(given, choices)} "
+            f"choose one of: {', '.join(choices)}",
+            key=_dotted(loc),
+        )
+    if kind in {"model_type", "model_attributes_type", "dict_type"}:
+        section = _section_model(case_class, loc)
+        keys = f" with keys {', '.join(section.model_fields)}" if section else ""
+        return CaseError(
+            f"{show(given)} is not a section; expected a mapping{keys}", key=_dotted(loc)
+        )
+    message = first["msg"]
+    message = message[:1].lower() + message[1:]
+    return CaseError(f"{show(given)} is not valid: {message}", key=_dotted(loc))
+
+
+def _check_scene(data: Mapping[str, Any]) -> str:
+    if "scene" not in data or data["scene"] is None:
+        raise CaseError(f"required key is missing; choose one of: {', '.join(SCENES)}", key="scene")
+    scene = data["scene"]
+    if scene not in SCENES:
+        raise CaseError(
+            f"{show(scene)} is not a scene;{suggest(scene, SCENES)} "
+            f"choose one of: {', '.join(SCENES)}",
+            key="scene",
+        )
+    for section, scenes in SCENE_ONLY_SECTIONS.items():
+        if data.get(section) is not None and scene not in scenes:
+            raise CaseError(
+                f"not used by scene '{scene}' (only by {', '.join(scenes)}); remove it",
+                key=section,
+            )
+    return scene
+
+
+def load_case(source: str | Path | Mapping[str, Any], overrides: Overrides = None) -> Case:
+    """Read and validate a case: a YAML file path or a dict, then ``overrides``, over the scene's
+    defaults. Returns the scene's ``Case`` subclass; raises ``CaseError`` for any problem.
+    """
+    label: str | None = None
+    if isinstance(source, Mapping):
+        data: Any = copy.deepcopy(dict(source))
+    elif isinstance(source, (str, Path)):
+        label = str(source)
+        data = _read_yaml(Path(source), label)
+        if data is None:
+            raise CaseError("the case file is empty; start from `lce init SCENE`", file=label)
+    else:
+        raise CaseError(f"a case is a YAML file path or a mapping, got {type(source).__name__}")
+    if not isinstance(data, Mapping):
+        raise CaseError(
+            "the case must be a mapping of keys (scene, lce, temperature, ...), "
+            f"got {type(data).__name__} {show(data)}",
+            file=label,
+        )
+    user = deep_merge(data, parse_overrides(overrides))
+    try:
+        scene = _check_scene(user)
+        case_class = CASE_CLASSES[scene]
+        try:
+            case = case_class.model_validate(deep_merge(SCENE_DEFAULTS[scene], user))
+        except ValidationError as error:
+            raise _from_validation_error(error, case_class, scene) from None
+    except CaseError as error:
+        raise error.with_file(label) from None
+    case._source = Path(source) if label is not None else None
+    return case

@@ -1,0 +1,189 @@
+"""Physical quantities in case files: numbers are SI, strings carry their unit.
+
+Case files are written in the paper's units ("3.9 mm", "60 kPa", "400 nm", "52.4 degC"); the
+numerical core sees only SI floats (metres, pascals) and temperatures in °C, because the paper's
+thermoelastic fit r(T) is written in °C. The conversion happens once, here, in pydantic
+``BeforeValidator`` functions, so that a wrong unit is reported with the key it was given for.
+
+One module-level pint ``UnitRegistry`` is shared: pint quantities from different registries cannot
+be combined, and building a registry is slow.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass
+from typing import Annotated, Any
+
+import pint
+from pydantic import BeforeValidator
+from pydantic_core import PydanticCustomError
+
+ureg = pint.UnitRegistry()
+
+# A number, then (with or without a space) the unit. Splitting ourselves rather than letting pint
+# parse "52.4 degC" as 52.4 * degC avoids pint's ambiguous-offset-unit error for temperatures.
+_QUANTITY_PATTERN = re.compile(
+    r"^\s*(?P<number>[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(?P<unit>.*?)\s*$"
+)
+
+# Offset temperature units read as differences when a temperature *difference* is expected.
+_DELTA_TEMPERATURE_UNITS = {
+    "degc": "delta_degC",
+    "°c": "delta_degC",
+    "celsius": "delta_degC",
+    "degree_celsius": "delta_degC",
+    "degf": "delta_degF",
+    "°f": "delta_degF",
+    "fahrenheit": "delta_degF",
+    "degree_fahrenheit": "delta_degF",
+}
+
+ABSOLUTE_ZERO_CELSIUS = -273.15
+
+
+@dataclass(frozen=True)
+class QuantityKind:
+    """What a field measures: its name in messages, its SI unit and the unit shown in templates."""
+
+    name: str
+    si_unit: str
+    display_unit: str
+    example: str
+
+    @property
+    def dimensionality(self) -> Any:
+        return ureg.Unit(self.si_unit).dimensionality
+
+
+LENGTH = QuantityKind("length", "m", "mm", "1 mm")
+THIN_LENGTH = QuantityKind("length", "m", "nm", "400 nm")
+PRESSURE = QuantityKind("pressure", "Pa", "kPa", "60 kPa")
+HIGH_PRESSURE = QuantityKind("pressure", "Pa", "GPa", "3.25 GPa")
+STIFFNESS_PER_VOLUME = QuantityKind(
+    "stiffness per volume", "N/m^3", "N/m^3", "1e12 N/m^3"
+)
+TEMPERATURE = QuantityKind("temperature", "degC", "degC", "52.4 degC")
+TEMPERATURE_DIFFERENCE = QuantityKind("temperature difference", "K", "K", "0.01 K")
+
+_NAMED_DIMENSIONS = {
+    "length": "m",
+    "pressure": "Pa",
+    "temperature": "K",
+    "force": "N",
+    "area": "m^2",
+    "volume": "m^3",
+    "mass": "kg",
+    "time": "s",
+    "stiffness per volume": "N/m^3",
+    "force per length": "N/m",
+}
+
+
+def describe_dimension(dimensionality: Any) -> str:
+    """A plain-words name for a pint dimensionality ("length", "pressure", ...)."""
+    if not dimensionality:
+        return "no unit (a plain number)"
+    for name, unit in _NAMED_DIMENSIONS.items():
+        if ureg.Unit(unit).dimensionality == dimensionality:
+            return name
+    return str(dimensionality)
+
+
+def _article(name: str) -> str:
+    return "an" if name[:1].lower() in "aeiou" else "a"
+
+
+def _fail(message: str) -> PydanticCustomError:
+    return PydanticCustomError("lce_value", "{message}", {"message": message})
+
+
+def clean_float(value: float) -> float:
+    """Round away unit-conversion noise (400 nm -> 4e-07, not 4.0000000000000003e-07)."""
+    if value == 0 or not math.isfinite(value):
+        return value
+    return float(f"{value:.12g}")
+
+
+def looks_like_quantity(text: str) -> bool:
+    """Whether ``text`` starts like a number with an optional unit ("60kPa", "-1 mm")."""
+    return _QUANTITY_PATTERN.match(text) is not None
+
+
+def parse_quantity(value: Any, kind: QuantityKind) -> float:
+    """``value`` (SI number or string with a unit) as a float in ``kind.si_unit``.
+
+    Raises ``PydanticCustomError`` (so pydantic attaches the key path) for a value that is not a
+    quantity or has the wrong dimension.
+    """
+    expected = f"expected {_article(kind.name)} {kind.name} (e.g. '{kind.example}')"
+    if isinstance(value, bool) or not isinstance(value, (int, float, str)):
+        raise _fail(f"{value!r} is not a quantity; {expected}")
+    if isinstance(value, (int, float)):
+        number = float(value)
+        if not math.isfinite(number):
+            raise _fail(f"{value!r} is not a finite number; {expected}")
+        return number
+    match = _QUANTITY_PATTERN.match(value)
+    if match is None:
+        raise _fail(f"{value!r} is not a number with a unit; {expected}")
+    number = float(match["number"])
+    unit_text = match["unit"]
+    if not unit_text:
+        return number
+    if kind is TEMPERATURE_DIFFERENCE:
+        unit_text = _DELTA_TEMPERATURE_UNITS.get(unit_text.lower(), unit_text)
+    try:
+        quantity = ureg.Quantity(number, unit_text)
+    except Exception:  # pint raises several unrelated types for unknown or malformed units
+        raise _fail(f"{value!r}: unknown unit {unit_text!r}; {expected}") from None
+    if quantity.dimensionality != kind.dimensionality:
+        found = describe_dimension(quantity.dimensionality)
+        raise _fail(f"{value!r} has units of {found}, {expected}")
+    return clean_float(float(quantity.to(kind.si_unit).magnitude))
+
+
+def parse_positive_quantity(value: Any, kind: QuantityKind) -> float:
+    """Like ``parse_quantity``, for sizes and moduli, where zero or negative is meaningless."""
+    number = parse_quantity(value, kind)
+    if not number > 0:
+        raise _fail(f"{value!r} is not allowed; a {kind.name} here must be > 0")
+    return number
+
+
+def _quantity_validator(kind: QuantityKind, *, positive: bool) -> BeforeValidator:
+    if positive:
+        return BeforeValidator(lambda value: parse_positive_quantity(value, kind))
+    return BeforeValidator(lambda value: parse_quantity(value, kind))
+
+
+def _temperature_validator(value: Any) -> float:
+    celsius = parse_quantity(value, TEMPERATURE)
+    if celsius < ABSOLUTE_ZERO_CELSIUS:
+        raise _fail(f"{value!r} is below absolute zero (numbers are °C; write '300 K' for kelvin)")
+    return celsius
+
+
+# Annotated float types: the metadata after the validator lets case_template show the unit.
+Length = Annotated[float, _quantity_validator(LENGTH, positive=True), LENGTH]
+ThinLength = Annotated[float, _quantity_validator(THIN_LENGTH, positive=True), THIN_LENGTH]
+Pressure = Annotated[float, _quantity_validator(PRESSURE, positive=True), PRESSURE]
+HighPressure = Annotated[float, _quantity_validator(HIGH_PRESSURE, positive=True), HIGH_PRESSURE]
+StiffnessPerVolume = Annotated[
+    float, _quantity_validator(STIFFNESS_PER_VOLUME, positive=True), STIFFNESS_PER_VOLUME
+]
+Temperature = Annotated[float, BeforeValidator(_temperature_validator), TEMPERATURE]
+TemperatureDifference = Annotated[
+    float,
+    _quantity_validator(TEMPERATURE_DIFFERENCE, positive=True),
+    TEMPERATURE_DIFFERENCE,
+]
+
+
+def quantity_kind(metadata: list[Any]) -> QuantityKind | None:
+    """The ``QuantityKind`` recorded in a field's metadata, if it is a physical quantity."""
+    for item in metadata:
+        if isinstance(item, QuantityKind):
+            return item
+    return None
