@@ -1,0 +1,1 @@
+"""The ``lce`` command line: a thin layer that parses arguments and calls the library."""

@@ -1,0 +1,87 @@
+"""``lce run CASE``: validate, solve, write results, print the headline quantities."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import click
+
+from lce_cli.cli.errors import NumericalFailure, UserError, solver_error_class
+from lce_cli.cli.options import set_option
+from lce_cli.config import CaseError, load_case
+
+
+def default_out_dir(case_path: str) -> Path:
+    """``out/<case file stem>``: runs of different cases do not overwrite each other."""
+    return Path("out") / Path(case_path).stem
+
+
+def _value_and_unit(name: str, entry: Any, units: Mapping[str, str]) -> tuple[Any, str]:
+    """Accept ``{"value": v, "unit": u}``, ``(v, u)`` or bare ``v`` (unit in summary["units"])."""
+    if isinstance(entry, Mapping) and "value" in entry:
+        return entry["value"], str(entry.get("unit", "") or "")
+    if isinstance(entry, (list, tuple)) and len(entry) == 2 and isinstance(entry[1], str):
+        return entry[0], entry[1]
+    return entry, str(units.get(name, "") or "")
+
+
+def _format_value(value: Any) -> str:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        return str(value)
+    return "nan" if math.isnan(value) else f"{value:.6g}"
+
+
+def quantities_table(summary: Mapping[str, Any]) -> list[str]:
+    """``name = value unit`` lines for summary["quantities"], names aligned."""
+    quantities = summary.get("quantities") or {}
+    units = summary.get("units") or {}
+    if not isinstance(quantities, Mapping) or not quantities:
+        return []
+    width = max(len(str(name)) for name in quantities)
+    lines = []
+    for name, entry in quantities.items():
+        value, unit = _value_and_unit(str(name), entry, units)
+        lines.append(f"  {str(name).ljust(width)} = {_format_value(value)} {unit}".rstrip())
+    return lines
+
+
+@click.command("run", short_help="Solve a case and write its results.")
+@click.argument("case_path", metavar="CASE")
+@click.option(
+    "-o",
+    "--out",
+    metavar="OUT",
+    default=None,
+    help="Output directory [default: out/<CASE file stem>].",
+)
+@set_option
+@click.option("--quiet", is_flag=True, help="No progress output, only the final table.")
+def run_command(case_path: str, out: str | None, overrides: tuple[str, ...], quiet: bool) -> None:
+    """Run CASE: equilibrium path, stability, results in OUT (summary.json, results.h5, plots)."""
+    override_list = list(overrides)
+    # Validate before importing the numerical stack, so a typo costs milliseconds, not a solve.
+    try:
+        load_case(case_path, override_list)
+    except CaseError as error:
+        raise UserError(str(error)) from None
+    out_dir = Path(out) if out else default_out_dir(case_path)
+
+    from lce_cli.pipeline import run_case
+
+    solver_error = solver_error_class()
+    try:
+        summary = run_case(case_path, out=out_dir, overrides=override_list, quiet=quiet)
+    except CaseError as error:
+        raise UserError(str(error)) from None
+    except solver_error as error:
+        raise NumericalFailure(f"{error}; results so far are in {out_dir}") from None
+    except KeyboardInterrupt:
+        raise NumericalFailure(f"interrupted; results so far are in {out_dir}") from None
+
+    lines = quantities_table(summary or {})
+    if lines:
+        click.echo("\n".join(lines))
+    click.echo(f"results in {out_dir}")
