@@ -1,0 +1,1 @@
+"""Post-processing: plots drawn from a run's output directory (matplotlib lives only here)."""
