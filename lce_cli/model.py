@@ -10,6 +10,12 @@ Constraints are of the form u_full = x[map] + offset(s): a dof is fixed (map = -
 locks).  Because each full dof maps to at most one free unknown with coefficient 1, the
 reduced system T^T K T is assembled directly by scattering element entries into a CSR pattern
 computed once; no sparse matrix product per Newton iteration.
+
+Scaling: the pressure unknowns are p / s_e and the constraint rows are multiplied by s_e,
+with s_e = mu_e / h_e per element (the pressures are element-local).  This symmetric
+diagonal scaling makes every row a force (N) and every block O(mu h), so one residual norm
+serves Newton and the continuation, and the pivots of the saddle-point system stay balanced
+between a 20 kPa LCE and a 3 GPa film.
 """
 
 from __future__ import annotations
@@ -89,9 +95,16 @@ class _ReducedPattern:
         self.indptr, self.indices = np.cumsum(indptr), indices
         self.n_free = n_free
 
+    def set_scaling(self, scale: np.ndarray) -> None:
+        """Symmetric diagonal scaling D K D applied on every assembly."""
+        rows = np.repeat(np.arange(self.n_free), np.diff(self.indptr))
+        self.entry_scale = scale[rows] * scale[self.indices]
+
     def assemble(self, element_matrices: np.ndarray) -> sp.csr_matrix:
         data = np.bincount(self.inverse, weights=element_matrices.ravel()[self.valid],
                            minlength=self.indices.size)
+        if getattr(self, "entry_scale", None) is not None:
+            data *= self.entry_scale
         return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n_free,) * 2)
 
 
@@ -129,6 +142,11 @@ class FEProblem:
             covered[region.elements] = True
         if not covered.all():
             raise ValueError("every element must belong to a region")
+        size_e = assembler.dx.sum(axis=1) ** (1.0 / assembler.dim)
+        pressure_scale = np.repeat(self._mu / size_e, assembler.pressure_per_element)
+        self.scale = np.concatenate([np.ones(n_free_u), pressure_scale])
+        self._pressure_scale = pressure_scale
+        self._pattern.set_scaling(self.scale)
         self.timing = {"assembly": 0.0, "residuals": 0, "tangents": 0}
         self._n_u = n_u
         self._fields_cache: tuple[float, ElementFields] | None = None
@@ -153,12 +171,14 @@ class FEProblem:
         full = np.zeros(self.assembler.size)
         full[self._mapped] = state[self.mapping[self._mapped]]
         full[: self._n_u] += self.constraints.prescribed(load_parameter)
+        full[self._n_u :] *= self._pressure_scale
         return full
 
     def reduce(self, full_vector: np.ndarray) -> np.ndarray:
         """T^T f: sum full-dof contributions onto the free unknowns."""
-        return np.bincount(self.mapping[self._mapped], weights=full_vector[self._mapped],
-                           minlength=self.size)
+        reduced = np.bincount(self.mapping[self._mapped], weights=full_vector[self._mapped],
+                              minlength=self.size)
+        return reduced * self.scale
 
     def initial_state(self) -> np.ndarray:
         """Zero displacement and zero pressure (det G != 1 under the additive convention)."""
@@ -189,7 +209,9 @@ class FEProblem:
     def _reduce_coo(self, rows, cols, values) -> sp.csr_matrix:
         r, c = self.mapping[rows], self.mapping[cols]
         keep = (r >= 0) & (c >= 0)
-        return sp.csr_matrix((values[keep], (r[keep], c[keep])), shape=(self.size,) * 2)
+        r, c = r[keep], c[keep]
+        scaled = values[keep] * self.scale[r] * self.scale[c]
+        return sp.csr_matrix((scaled, (r, c)), shape=(self.size,) * 2)
 
     def load_derivative(self, state: np.ndarray, load_parameter: float) -> np.ndarray:
         """dR/ds by a central difference in s (R is smooth in s: the load is linear in r)."""
@@ -213,3 +235,48 @@ class FEProblem:
 
 
 __all__ = ["Constraints", "FEProblem", "Region"]
+
+
+def vertex_displacement(problem: FEProblem, full: np.ndarray) -> np.ndarray:
+    """Displacement at the mesh vertices (n_vertices, dim), for output on the linear mesh."""
+    assembler = problem.assembler
+    u = full[: assembler.n_u].reshape(-1, assembler.dim)
+    return u[assembler.basis.nodal_dofs[0]]
+
+
+def cauchy_at_points(problem: FEProblem, full: np.ndarray, load_parameter: float) -> np.ndarray:
+    """Cauchy stress (3, 3, e, q) at the quadrature points (sigma_33 = 0 in plane stress)."""
+    from lce_cli.material.neo_hookean import cauchy_stress
+
+    assembler = problem.assembler
+    resp = assembler.point_response(full, problem.fields(load_parameter))
+    u_local, _ = assembler.split(full)
+    F = assembler.deformation_gradient(u_local)
+    if assembler.kinematics == "plane_stress":
+        sigma = np.zeros((3, 3) + F.shape[2:])
+        sigma[:2, :2] = cauchy_stress(resp.stress, F)
+        return sigma
+    F3 = assembler._full_F(F, problem.fields(load_parameter).eigen_stretch)
+    return cauchy_stress(resp.stress, F3)
+
+
+def cell_means(problem: FEProblem, values: np.ndarray) -> np.ndarray:
+    """Volume average over each element of a point quantity (..., e, q)."""
+    dx = problem.assembler.dx
+    return np.einsum("...eq,eq->...e", values, dx) / dx.sum(axis=1)
+
+
+def mean_deformation_gradient(problem: FEProblem, full: np.ndarray) -> np.ndarray:
+    """(1/V) int F dV of the in-plane/3D deformation gradient."""
+    assembler = problem.assembler
+    u_local, _ = assembler.split(full)
+    F = assembler.deformation_gradient(u_local)
+    return np.einsum("iJeq,eq->iJ", F, assembler.dx) / assembler.dx.sum()
+
+
+def cell_pressure(problem: FEProblem, full: np.ndarray) -> np.ndarray:
+    """Element-mean Lagrange pressure (the P1-disc constant coefficient); zeros if none."""
+    assembler = problem.assembler
+    if assembler.pressure_per_element == 0:
+        return np.zeros(assembler.n_elements)
+    return assembler.split(full)[1][0].copy()

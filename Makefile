@@ -1,0 +1,35 @@
+# lce: two commands on a fresh machine —  make run  (main job)  and  make test  (test suite).
+PYTHON ?= python3
+VENV ?= .venv
+BIN := $(VENV)/bin
+CASE ?= cases/cuboid.yaml
+OUT ?= out/$(basename $(notdir $(CASE)))
+
+.PHONY: run test test-all bench lint study clean venv
+
+$(BIN)/lce: pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[dev]"
+	touch $(BIN)/lce
+
+venv: $(BIN)/lce
+
+run: venv  ## the main job on the built-in case
+	$(BIN)/lce run $(CASE) -o $(OUT)
+
+test: venv  ## the fast default suite (slow studies excluded)
+	$(BIN)/python -m pytest -q
+
+test-all: venv  ## everything, slow studies included
+	$(BIN)/python -m pytest -q -m "slow or not slow"
+
+bench: venv  ## speed figures: assembly and solve per Newton iteration, solvers, memory
+	$(BIN)/python bench/bench_assembly.py
+	$(BIN)/python bench/bench_solver.py
+
+lint: venv
+	$(BIN)/ruff check lce_cli tests bench
+
+clean:
+	rm -rf out .pytest_cache
