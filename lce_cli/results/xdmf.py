@@ -77,7 +77,7 @@ def _data_item(parent: ET.Element, dataset: Any) -> ET.Element:
 
 def paraview_array(data: np.ndarray) -> tuple[np.ndarray, str, bool]:
     """``data`` (rows first) in a shape ParaView understands, its XDMF AttributeType, and
-    whether it had to be changed: 2-vectors -> 3, 2×2 / 3×3 tensors -> 9 components,
+    whether it had to be changed: 2-vectors -> 3, (2, 2) / (3, 3) tensors -> 9 components,
     booleans -> uint8, higher ranks flattened per row.
     """
     data = np.asarray(data)
@@ -91,8 +91,9 @@ def paraview_array(data: np.ndarray) -> tuple[np.ndarray, str, bool]:
         return data, "Scalar", False
     if shape == (3,):
         return data, "Vector", False
-    if shape == (6,):
-        return data, "Tensor6", False
+    # (n, 6) is deliberately not declared "Tensor6": its component order (XDMF xx xy xz yy yz
+    # zz, VTK xx yy zz xy yz xz, Voigt xx yy zz yz xz xy) is not recorded, so ParaView would
+    # mislabel it; it stays a 6-component "Matrix". Store (n, 3, 3) for a labelled tensor.
     if shape == (9,):
         return data, "Tensor", False
     if shape == (2,):
