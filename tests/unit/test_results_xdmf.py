@@ -116,13 +116,16 @@ def test_xdmf_3d_without_temperature_and_vtu(tmp_path):
         for step in (0, 3):
             writer.write_step(step, {"load_parameter": step / 3},
                               point_fields={"displacement": points * step},
-                              cell_fields={"stress": np.ones((1, 3, 3))})
+                              cell_fields={"stress": np.ones((1, 3, 3)),
+                                           "voigt": np.ones((1, 6))})
     xdmf = write_xdmf(tmp_path)
     root, _ = check_references(xdmf, tmp_path / "results.h5")
     assert [float(t.get("Value")) for t in root.iter("Time")] == [0.0, 3.0]
     assert root.find("Domain/Grid/Topology").get("TopologyType") == "Hexahedron"
     assert root.find("Domain/Grid/Geometry").get("GeometryType") == "XYZ"
     assert not (tmp_path / "modes.xdmf").exists()
+    types = {a.get("Name"): a.get("AttributeType") for a in root.iter("Attribute")}
+    assert types == {"displacement": "Vector", "stress": "Tensor", "voigt": "Matrix"}
 
     vtu = export_vtu(tmp_path, 3)
     mesh = meshio.read(vtu)
