@@ -19,4 +19,3 @@ def init_command(scene: str) -> None:
         click.echo(case_template(scene), nl=False)
     except CaseError as error:
         raise UserError(str(error)) from None
-

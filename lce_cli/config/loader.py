@@ -101,9 +101,7 @@ def parse_overrides(overrides: Overrides) -> dict[str, Any]:
         for text in overrides:
             key, separator, raw = str(text).partition("=")
             if not separator or not key.strip():
-                raise CaseError(
-                    f"--set {text!r}: expected key.path=value (e.g. --set lce.E=60kPa)"
-                )
+                raise CaseError(f"--set {text!r}: expected key.path=value (e.g. --set lce.E=60kPa)")
             try:
                 value = yaml.safe_load(raw)
             except yaml.YAMLError:
@@ -159,9 +157,7 @@ def _dotted(loc: Iterable[Any]) -> str:
     return text
 
 
-def _from_validation_error(
-    error: ValidationError, case_class: type[Case], scene: str
-) -> CaseError:
+def _from_validation_error(error: ValidationError, case_class: type[Case], scene: str) -> CaseError:
     """The first pydantic error as a CaseError with the dotted key path and the allowed values."""
     first = error.errors(include_url=False)[0]
     loc = tuple(first["loc"])
@@ -190,8 +186,7 @@ def _from_validation_error(
         else:
             reason = "is not allowed"
         return CaseError(
-            f"{show(given)} {reason};{suggest(given, choices)} "
-            f"choose one of: {', '.join(choices)}",
+            f"{show(given)} {reason};{suggest(given, choices)} choose one of: {', '.join(choices)}",
             key=_dotted(loc),
         )
     if kind in {"model_type", "model_attributes_type", "dict_type"}:

@@ -191,11 +191,11 @@ class Contact(Section):
 
     enabled: bool = Field(False, description="whether the walls are present")
     gap: Length = Field(0.35e-3, description="clearance between the beam and each wall (> 0)")
-    penalty: Annotated[
-        Literal["auto"] | float, BeforeValidator(_penalty), STIFFNESS_PER_VOLUME
-    ] = Field(
-        "auto",
-        description="penalty stiffness: auto (from modulus and element size) or N/m^3 (> 0)",
+    penalty: Annotated[Literal["auto"] | float, BeforeValidator(_penalty), STIFFNESS_PER_VOLUME] = (
+        Field(
+            "auto",
+            description="penalty stiffness: auto (from modulus and element size) or N/m^3 (> 0)",
+        )
     )
     walls: Literal["both", "one"] = Field("both", description="walls on both sides or one side")
 

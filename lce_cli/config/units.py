@@ -61,9 +61,7 @@ LENGTH = QuantityKind("length", "m", "mm", "1 mm")
 THIN_LENGTH = QuantityKind("length", "m", "nm", "400 nm")
 PRESSURE = QuantityKind("pressure", "Pa", "kPa", "60 kPa")
 HIGH_PRESSURE = QuantityKind("pressure", "Pa", "GPa", "3.25 GPa")
-STIFFNESS_PER_VOLUME = QuantityKind(
-    "stiffness per volume", "N/m^3", "N/m^3", "1e12 N/m^3"
-)
+STIFFNESS_PER_VOLUME = QuantityKind("stiffness per volume", "N/m^3", "N/m^3", "1e12 N/m^3")
 TEMPERATURE = QuantityKind("temperature", "degC", "degC", "52.4 degC")
 TEMPERATURE_DIFFERENCE = QuantityKind("temperature difference", "K", "K", "0.01 K")
 

@@ -250,8 +250,9 @@ def test_section_given_as_a_scalar():
     assert message.startswith("lce: 5 is not a section; expected a mapping with keys alpha")
 
 
-@pytest.mark.parametrize(("scene", "section"), [("cuboid", "film"), ("bilayer", "substrate"),
-                                                 ("wrinkling", "clamp")])
+@pytest.mark.parametrize(
+    ("scene", "section"), [("cuboid", "film"), ("bilayer", "substrate"), ("wrinkling", "clamp")]
+)
 def test_scene_specific_sections_are_rejected_elsewhere(scene, section):
     value = "full" if section == "clamp" else {}
     message = case_error({"scene": scene, section: value})
@@ -296,8 +297,10 @@ def test_duplicate_yaml_keys_are_errors(tmp_path):
     assert "line 4" in case_error(path)
 
 
-@pytest.mark.parametrize(("text", "fragment"), [("- 1\n- 2\n", "got list"), ("", "is empty"),
-                                                 ("microvalve\n", "got str")])
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [("- 1\n- 2\n", "got list"), ("", "is empty"), ("microvalve\n", "got str")],
+)
 def test_top_level_must_be_a_mapping(tmp_path, text, fragment):
     path = tmp_path / "case.yaml"
     path.write_text(text)
@@ -454,9 +457,9 @@ def test_model_dump_is_si_and_loads_back(scene):
 @pytest.mark.parametrize("scene", SCENES)
 def test_template_round_trips(scene):
     template = case_template(scene)
-    assert load_case(yaml.safe_load(template)).model_dump() == load_case(
-        {"scene": scene}
-    ).model_dump()
+    assert (
+        load_case(yaml.safe_load(template)).model_dump() == load_case({"scene": scene}).model_dump()
+    )
 
 
 @pytest.mark.parametrize("scene", SCENES)
