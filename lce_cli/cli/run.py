@@ -13,6 +13,8 @@ from lce_cli.cli.errors import NumericalFailure, UserError, solver_error_class
 from lce_cli.cli.options import set_option
 from lce_cli.config import CaseError, load_case
 
+DIMENSIONLESS_UNITS = {"1", "-", "dimensionless"}
+
 
 def default_out_dir(case_path: str) -> Path:
     """``out/<case file stem>``: runs of different cases do not overwrite each other."""
@@ -44,6 +46,7 @@ def quantities_table(summary: Mapping[str, Any]) -> list[str]:
     lines = []
     for name, entry in quantities.items():
         value, unit = _value_and_unit(str(name), entry, units)
+        unit = "" if unit in DIMENSIONLESS_UNITS else unit
         lines.append(f"  {str(name).ljust(width)} = {_format_value(value)} {unit}".rstrip())
     return lines
 
@@ -75,6 +78,8 @@ def run_command(case_path: str, out: str | None, overrides: tuple[str, ...], qui
     try:
         summary = run_case(case_path, out=out_dir, overrides=override_list, quiet=quiet)
     except CaseError as error:
+        raise UserError(str(error)) from None
+    except NotImplementedError as error:  # a scene or option not built yet: say so, no traceback
         raise UserError(str(error)) from None
     except solver_error as error:
         raise NumericalFailure(f"{error}; results so far are in {out_dir}") from None

@@ -168,8 +168,9 @@ def test_run_calls_the_pipeline_and_prints_quantities(runner, tmp_path, fake_pip
             "T_c_eigen": {"value": 64.61234, "unit": "°C"},
             "deflection_max": (1.2e-4, "m"),
             "first_contact": 70.0,
+            "stretch_x": 1.2,
         },
-        "units": {"first_contact": "°C"},
+        "units": {"first_contact": "°C", "stretch_x": "1"},
     }
     monkeypatch.chdir(tmp_path)
     result = invoke(runner, "run", case, "--set", "mesh.refinement=2", "--quiet")
@@ -182,6 +183,16 @@ def test_run_calls_the_pipeline_and_prints_quantities(runner, tmp_path, fake_pip
     assert "T_c_eigen      = 64.6123 °C" in result.stdout
     assert "deflection_max = 0.00012 m" in result.stdout
     assert "first_contact  = 70 °C" in result.stdout
+    assert "stretch_x      = 1.2\n" in result.stdout
+
+
+def test_run_scene_not_implemented_is_a_user_error(runner, tmp_path, fake_pipeline):
+    def run_case(case_path, out=None, overrides=None, quiet=False):
+        raise NotImplementedError("scene 'bilayer' is not implemented yet")
+
+    fake_pipeline.run_case = run_case
+    case = write(tmp_path / "b.yaml", "scene: bilayer\n")
+    assert_user_error(invoke(runner, "run", case), "scene 'bilayer' is not implemented yet")
 
 
 def test_run_out_option(runner, tmp_path, fake_pipeline):
