@@ -7,6 +7,8 @@ continue, and whatever was computed so far has been written.
 
 from __future__ import annotations
 
+import typing
+
 import click
 
 USER_ERROR = 2
@@ -19,7 +21,7 @@ class UserError(click.ClickException):
     exit_code = USER_ERROR
     label = "error"
 
-    def show(self, file=None) -> None:  # noqa: ANN001 - click's signature
+    def show(self, file: typing.IO[str] | None = None) -> None:
         click.echo(f"lce: {self.label}: {self.format_message()}", err=True)
 
 
