@@ -77,6 +77,19 @@ class Constraints:
         return self.offset(load_parameter)
 
 
+class NodalForce:
+    """A dead load: nodal forces proportional to the load parameter (R gains -s f)."""
+
+    def __init__(self, force: np.ndarray):
+        self.force = force
+
+    def residual(self, displacement: np.ndarray, load_parameter: float) -> np.ndarray:
+        return -load_parameter * self.force
+
+    def tangent(self, displacement: np.ndarray, load_parameter: float):
+        return None
+
+
 class _ReducedPattern:
     """Scatter map from element matrix entries to the data array of a fixed reduced CSR."""
 
@@ -119,6 +132,9 @@ class FEProblem:
         constraints: Constraints,
         extra_terms: list | None = None,
     ):
+        """``extra_terms`` add to the displacement residual and tangent: objects with
+        ``residual(u_full, s) -> vector`` and ``tangent(u_full, s) -> (rows, cols, values) | None``
+        (contact walls, dead loads)."""
         self.assembler, self.regions, self.load = assembler, regions, load
         self.constraints, self.extra_terms = constraints, list(extra_terms or [])
         n_u = assembler.n_u
@@ -190,7 +206,7 @@ class FEProblem:
         full = self.full_state(state, load_parameter)
         vector = self.assembler.residual(full, self.fields(load_parameter))
         for term in self.extra_terms:
-            vector[: self._n_u] += term.residual(full[: self._n_u])
+            vector[: self._n_u] += term.residual(full[: self._n_u], load_parameter)
         self.timing["assembly"] += time.perf_counter() - start
         self.timing["residuals"] += 1
         return self.reduce(vector)
@@ -201,7 +217,9 @@ class FEProblem:
         matrix = self._pattern.assemble(
             self.assembler.element_matrices(full, self.fields(load_parameter)))
         for term in self.extra_terms:
-            matrix = matrix + self._reduce_coo(*term.tangent(full[: self._n_u]))
+            coo = term.tangent(full[: self._n_u], load_parameter)
+            if coo is not None:
+                matrix = matrix + self._reduce_coo(*coo)
         self.timing["assembly"] += time.perf_counter() - start
         self.timing["tangents"] += 1
         return matrix
