@@ -32,6 +32,7 @@ Non-finite solutions always raise.
 
 from __future__ import annotations
 
+import copy
 import logging
 import os
 import warnings
@@ -179,6 +180,30 @@ def _factorize_scipy(scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray
     return lu.solve
 
 
+_pardiso_prototype = None
+
+
+def _new_pardiso_solver():
+    """A fresh PyPardisoSolver (mtype 11) with its own PARDISO handle and parameters.
+
+    ``PyPardisoSolver()`` searches for and loads mkl_rt on every construction (~0.2 s, it runs
+    ``find_library``), which would dominate small Newton solves. We construct one prototype and
+    shallow-copy it, replacing every per-instance mutable array (the handle ``pt``, ``iparm``,
+    ``perm``) and the cached matrix, so instances share only the loaded library.
+    """
+    global _pardiso_prototype
+    if _pardiso_prototype is None:
+        _pardiso_prototype = _pypardiso.PyPardisoSolver(mtype=11)
+    solver = copy.copy(_pardiso_prototype)
+    solver.pt = np.zeros_like(_pardiso_prototype.pt)
+    solver.iparm = np.zeros_like(_pardiso_prototype.iparm)
+    solver.perm = np.zeros_like(_pardiso_prototype.perm)
+    solver.factorized_A = sp.csr_matrix((0, 0))
+    solver.mtype = 11
+    solver.set_phase(13)
+    return solver
+
+
 def _factorize_pardiso(scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray]:
     """PARDISO (own instance) of the equilibrated matrix.
 
@@ -186,7 +211,7 @@ def _factorize_pardiso(scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarr
     and returns a huge wrong solution. If any pivot was perturbed we hand the verdict (and the
     solves) to SuperLU, so a singular tangent is reported identically by both backends.
     """
-    solver = _pypardiso.PyPardisoSolver(mtype=11)
+    solver = _new_pardiso_solver()
     try:
         solver.factorize(scaled)
     except Exception as error:  # PyPardisoError, ValueError on empty rows
