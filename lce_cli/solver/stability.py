@@ -1,0 +1,426 @@
+"""Stability along an equilibrium path: eigenpairs, critical points, linearised buckling.
+
+Eigenproblem
+------------
+Stability of an equilibrium is decided by the tangent K = dR/du in the metric M
+(``problem.mass()``):
+``K v = mu M v``; the state is stable while the smallest mu is positive and a critical point
+(bifurcation or limit point) is where it crosses zero.
+
+Saddle-point tangents (displacement u + pressure multipliers p):
+
+    K = [[A, B^T], [B, 0]],   M = [[M_u, 0], [0, 0]].
+
+The pencil (K, M) has ``n_p`` pairs of infinite eigenvalues (the multiplier block, where M
+vanishes) and ``n_u - n_p`` finite ones, which are exactly the eigenvalues of the displacement
+tangent restricted to the constraint kernel ``ker B`` (the admissible, e.g. isochoric,
+perturbations): with Z a basis of ker B, ``Z^T A Z y = mu Z^T M_u Z y``. That is the right
+stability criterion for a constrained system — A itself can be indefinite while the constrained
+system is stable. Shift-invert handles this without forming Z: ``(K - sigma M)^{-1} M`` maps the
+infinite eigenvalues to 0 and the finite ones to ``1/(mu - sigma)``, and K - sigma M is regular.
+
+Symmetry trap
+-------------
+A *perfect* symmetric structure stays on its symmetric (fundamental) path through a bifurcation,
+so a path-following solver never "sees" buckling there except through the eigenvalue crossing —
+and round-off or a non-symmetric mesh can make it drift into the mode at an arbitrary later load.
+Problems whose perfect path is symmetric should therefore be solved on the symmetric subspace (or
+with symmetry boundary conditions) for the fundamental path, use :func:`locate_critical` /
+:func:`linear_buckling` for the critical load and mode, and then either add the mode as an
+imperfection or switch branch along it. :func:`drift_check` measures the projection of a state
+onto a mode so callers can detect an unintended drift into it.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as la
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from . import linear
+from .errors import LinearSolverError, SolverError
+from .newton import newton
+
+logger = logging.getLogger(__name__)
+
+# below this size, dense LAPACK is both faster and more robust than ARPACK
+_DENSE_LIMIT = 60
+
+
+def _mass_norm(vector: np.ndarray, mass) -> float:
+    value = float(vector @ (mass @ vector))
+    return math.sqrt(value) if value > 0 else float(np.linalg.norm(vector))
+
+
+def _normalize_modes(vectors: np.ndarray, mass) -> np.ndarray:
+    """M-normalize (v^T M v = 1) and fix the sign (largest component positive)."""
+    vectors = np.array(vectors, dtype=float)
+    for column in range(vectors.shape[1]):
+        vector = vectors[:, column]
+        vector /= _mass_norm(vector, mass)
+        if vector[np.argmax(np.abs(vector))] < 0:
+            vector *= -1.0
+    return vectors
+
+
+def _default_shift(stiffness: sp.spmatrix, mass: sp.spmatrix) -> float:
+    """A negative shift of the order of the stiffness-to-mass ratio of the M-carrying dofs.
+
+    Only a starting point: :func:`lowest_eigenpairs` lowers the shift if it finds eigenvalues
+    below it.
+    """
+    mass_diagonal = np.abs(mass.diagonal())
+    carrying = mass_diagonal > 0
+    if not np.any(carrying):
+        raise SolverError("mass matrix is zero: no stability metric")
+    ratio = np.abs(stiffness.diagonal()[carrying]).sum() / mass_diagonal[carrying].sum()
+    return -1e-2 * (ratio if ratio > 0 else 1.0)
+
+
+def _dense_pencil(stiffness, mass, count: int) -> tuple[np.ndarray, np.ndarray]:
+    """Finite eigenpairs of a small symmetric pencil with semidefinite M (dense LAPACK).
+
+    Definite M: symmetric ``eigh``. Singular M (multipliers): QZ (``eig``) of the full pencil,
+    whose directions where M vanishes give infinite eigenvalues, discarded; the finite ones are
+    the kernel-restricted eigenvalues of the module docstring.
+    """
+    k_dense = stiffness.toarray() if sp.issparse(stiffness) else np.asarray(stiffness, float)
+    m_dense = mass.toarray() if sp.issparse(mass) else np.asarray(mass, float)
+    m_values = la.eigvalsh(m_dense)
+    if m_values.min() > 1e-12 * max(m_values.max(), 1e-300):
+        values, vectors = la.eigh(k_dense, m_dense)
+        return values[:count], vectors[:, :count]
+    values, vectors = la.eig(k_dense, m_dense)
+    finite = np.isfinite(values) & (np.abs(values) < 1e200)
+    values, vectors = values[finite].real, vectors[:, finite].real
+    order = np.argsort(values)[:count]
+    return values[order], vectors[:, order]
+
+
+def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = None,
+                      tolerance: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
+    """Smallest eigenvalues mu of ``K v = mu M v`` (M semidefinite, zero on multipliers).
+
+    Shift-invert Lanczos (``scipy.sparse.linalg.eigsh`` with ``sigma=shift`` and ``OPinv`` from
+    :func:`linear.factorize` of ``K - shift M``): eigenvalues nearest the shift converge first,
+    so the shift must lie *below* the spectrum of interest. If any eigenvalue comes out below
+    the shift (the shift was not low enough), the shift is lowered below it and the solve is
+    repeated, so the returned values are the lowest ones. ``shift=None`` starts from a small
+    negative multiple of the stiffness/mass scale; along a path pass the previous eigenvalue
+    minus a margin (see :class:`StabilityMonitor`).
+
+    For a saddle-point K the values are those of the displacement tangent restricted to the
+    constraint kernel (module docstring). Returns ``(values ascending, vectors (n, count))``,
+    vectors M-normalized. Small problems (n <= 60) are solved densely.
+    """
+    stiffness = sp.csr_matrix(stiffness, dtype=float)
+    mass = sp.csr_matrix(mass, dtype=float)
+    size = stiffness.shape[0]
+    if size <= _DENSE_LIMIT or count >= size - 1:
+        values, vectors = _dense_pencil(stiffness, mass, count)
+        return values, _normalize_modes(vectors, mass)
+    sigma = _default_shift(stiffness, mass) if shift is None else float(shift)
+    for _attempt in range(8):
+        try:
+            solve = linear.factorize(stiffness - sigma * mass)
+        except LinearSolverError:
+            sigma -= 1e-6 * max(abs(sigma), 1e-12)  # the shift hit an eigenvalue
+            continue
+        operator = spla.LinearOperator((size, size), matvec=solve, dtype=float)
+        values, vectors = spla.eigsh(stiffness, k=count, M=mass, sigma=sigma, which="LM",
+                                     OPinv=operator, tol=tolerance,
+                                     v0=np.ones(size) / math.sqrt(size))
+        order = np.argsort(values)
+        values, vectors = values[order], vectors[:, order]
+        if values[0] >= sigma:
+            # purification (Ericsson & Ruhe): one application of (K - sigma M)^{-1} M removes
+            # spurious components along the (infinite-eigenvalue) multiplier directions
+            purified = solve(mass @ vectors) * (values - sigma)
+            return values, _normalize_modes(purified, mass)
+        sigma = values[0] - max(abs(values[0] - sigma), abs(values[0]), 1e-12)
+    raise SolverError("lowest_eigenpairs: could not place the shift below the spectrum")
+
+
+@dataclass
+class CriticalPoint:
+    """A refined critical point on the path: where the lowest eigenvalue crosses zero."""
+
+    load_parameter: float
+    state: np.ndarray
+    mode: np.ndarray
+    eigenvalue: float
+    solves: int  # Newton solves (each to convergence)
+    eigensolves: int
+    bracket: tuple[float, float] = (math.nan, math.nan)
+    history: list[tuple[float, float]] = field(default_factory=list)  # (load, mu) evaluated
+
+
+def _stability_at(problem, state, load_parameter, mass, count, shift):
+    values, vectors = lowest_eigenpairs(problem.tangent(state, load_parameter), mass, count,
+                                        shift)
+    return float(values[0]), vectors[:, 0]
+
+
+def locate_critical(problem, path_points: Sequence[tuple[float, np.ndarray]], *,
+                    load_tolerance: float = 1e-8, max_evaluations: int = 60,
+                    newton_options: dict | None = None, mass=None,
+                    shift: float | None = None,
+                    eigenvalues: tuple[float, float] | None = None) -> CriticalPoint:
+    """Refine the load where the lowest eigenvalue mu(s) changes sign between two path points.
+
+    ``path_points = [(s_a, state_a), (s_b, state_b)]`` are converged states with mu of opposite
+    signs (``eigenvalues`` can pass the known mu_a, mu_b to save two eigensolves). Illinois
+    (modified regula falsi) on mu(s): each evaluation is a Newton solve at s, started from the
+    linear interpolation of the bracketing states (i.e. from the nearer one plus the secant
+    correction), followed by one eigensolve. It keeps a bracket, so it cannot leave the interval,
+    and converges superlinearly (mu is smooth in s). Stops when the bracket is narrower than
+    ``load_tolerance`` (or mu vanishes); returns the evaluated point with the smaller |mu|.
+
+    Assumes the load parameter is monotone on the path segment (true on a fundamental path
+    before a bifurcation; near a limit point use the arclength path's points and a finer step).
+    """
+    if len(path_points) != 2:
+        raise ValueError("path_points must be two (load_parameter, state) pairs")
+    mass = problem.mass() if mass is None else mass
+    options = dict(newton_options or {})
+    (load_a, state_a), (load_b, state_b) = path_points
+    load_a, load_b = float(load_a), float(load_b)
+    state_a, state_b = np.asarray(state_a, float), np.asarray(state_b, float)
+    solves = eigensolves = 0
+    if eigenvalues is None:
+        mu_a, mode_a = _stability_at(problem, state_a, load_a, mass, 1, shift)
+        mu_b, mode_b = _stability_at(problem, state_b, load_b, mass, 1, shift)
+        eigensolves += 2
+    else:
+        mu_a, mu_b = map(float, eigenvalues)
+        mode_a = mode_b = None
+    if mu_a * mu_b > 0:
+        raise SolverError(f"locate_critical: no sign change of the lowest eigenvalue between "
+                          f"s={load_a:g} (mu={mu_a:.3e}) and s={load_b:g} (mu={mu_b:.3e})")
+    history = [(load_a, mu_a), (load_b, mu_b)]
+    side = 0  # Illinois: which end was retained last (-1 a, +1 b)
+    best = None
+    for _ in range(max_evaluations):
+        if abs(load_b - load_a) <= load_tolerance or mu_a == 0 or mu_b == 0:
+            break
+        trial = load_b - mu_b * (load_b - load_a) / (mu_b - mu_a)
+        # keep the trial strictly inside (guards against round-off at the ends)
+        low, high = min(load_a, load_b), max(load_a, load_b)
+        margin = 1e-3 * (high - low)
+        trial = min(max(trial, low + margin), high - margin) if high - low > 2 * margin else trial
+        fraction = (trial - load_a) / (load_b - load_a)
+        guess = state_a + fraction * (state_b - state_a)
+        state = newton(problem, guess, trial, **options).state
+        solves += 1
+        mu, mode = _stability_at(problem, state, trial, mass, 1, shift)
+        eigensolves += 1
+        history.append((trial, mu))
+        if best is None or abs(mu) < abs(best[1]):
+            best = (trial, mu, state, mode)
+        if mu * mu_b < 0:  # root between trial and b: trial replaces a
+            load_a, state_a, mu_a, mode_a = load_b, state_b, mu_b, mode_b
+            load_b, state_b, mu_b, mode_b = trial, state, mu, mode
+            side = 0
+        else:  # root between a and trial: trial replaces b, a retained
+            load_b, state_b, mu_b, mode_b = trial, state, mu, mode
+            if side == -1:
+                mu_a *= 0.5  # Illinois: halve the retained end's value
+            side = -1
+    # the end with the smaller |mu| (its distance to the root is below the bracket width)
+    candidates = [(load_a, mu_a, state_a, mode_a), (load_b, mu_b, state_b, mode_b)]
+    if best is not None:
+        candidates.append(best)
+    # mu_a may carry an Illinois factor: recompute |mu| honestly from the history
+    true_mu = dict(history)
+    load, _, state, mode = min(candidates, key=lambda c: abs(true_mu.get(c[0], c[1])))
+    mu = true_mu.get(load, _)
+    if mode is None:
+        mu, mode = _stability_at(problem, state, load, mass, 1, shift)
+        eigensolves += 1
+    return CriticalPoint(load_parameter=load, state=state, mode=mode, eigenvalue=mu,
+                         solves=solves, eigensolves=eigensolves,
+                         bracket=(min(load_a, load_b), max(load_a, load_b)), history=history)
+
+
+class StabilityMonitor:
+    """Callback helper: the lowest eigenvalue at each converged step, and the first crossing.
+
+    Use inside a path callback, ``monitor(step, load_parameter, state, info)``, and optionally
+    ``stop=monitor.stop`` to end the path at the first sign change. After a crossing,
+    ``monitor.bracket`` holds the two ``(load_parameter, state)`` points for
+    :func:`locate_critical` and ``monitor.bracket_eigenvalues`` their eigenvalues. The shift for
+    each eigensolve is extrapolated from the previous eigenvalues, minus a margin, so it stays
+    below the lowest eigenvalue as it decreases through zero.
+    """
+
+    def __init__(self, problem, *, count: int = 1, mass=None, shift: float | None = None) -> None:
+        self.problem = problem
+        self.count = count
+        self.mass = problem.mass() if mass is None else mass
+        self.initial_shift = shift
+        self.loads: list[float] = []
+        self.eigenvalues: list[float] = []
+        self.modes: list[np.ndarray] = []
+        self.bracket: list[tuple[float, np.ndarray]] | None = None
+        self.bracket_eigenvalues: tuple[float, float] | None = None
+        self._previous_state: np.ndarray | None = None
+
+    def _shift(self) -> float | None:
+        if not self.eigenvalues:
+            return self.initial_shift
+        last = self.eigenvalues[-1]
+        predicted = last
+        if len(self.eigenvalues) >= 2:
+            predicted = min(last, 2 * last - self.eigenvalues[-2])
+        return predicted - max(abs(last), abs(predicted - last), 1e-12)
+
+    def __call__(self, step: int, load_parameter: float, state: np.ndarray,
+                 info: dict | None = None) -> float:
+        values, vectors = lowest_eigenpairs(
+            self.problem.tangent(state, load_parameter), self.mass, self.count, self._shift())
+        mu = float(values[0])
+        if self.eigenvalues and self.bracket is None and self.eigenvalues[-1] * mu <= 0:
+            self.bracket = [(self.loads[-1], self._previous_state), (float(load_parameter),
+                                                                      state.copy())]
+            self.bracket_eigenvalues = (self.eigenvalues[-1], mu)
+        self.loads.append(float(load_parameter))
+        self.eigenvalues.append(mu)
+        self.modes.append(vectors[:, 0])
+        self._previous_state = state.copy()
+        if info is not None:
+            info["lowest_eigenvalue"] = mu
+        return mu
+
+    @property
+    def crossed(self) -> bool:
+        return self.bracket is not None
+
+    def stop(self, load_parameter: float, state: np.ndarray) -> bool:
+        """For ``stop=``: True once the lowest eigenvalue has changed sign."""
+        return self.crossed
+
+
+def monitor(problem, **options) -> StabilityMonitor:
+    """Shorthand for :class:`StabilityMonitor` (``count``, ``mass``, ``shift``)."""
+    return StabilityMonitor(problem, **options)
+
+
+@dataclass
+class LinearBuckling:
+    """Linearised buckling about a state: critical load ``load_parameter = s0 + multiplier``."""
+
+    load_parameter: float
+    multiplier: float  # smallest positive mu
+    mode: np.ndarray
+    multipliers: np.ndarray  # all positive mu found, ascending
+    modes: np.ndarray
+    step: float  # the finite-difference step eps used for K_sigma
+
+
+def geometric_stiffness(problem, state: np.ndarray, load_parameter: float,
+                        step: float | None = None, scheme: str = "central"):
+    """K_sigma = dK/ds along the linear prestress increment du1 = -K0^{-1} dR/ds.
+
+    ``K(s0 + mu) ~ K0 + mu K_sigma`` on the linearised path ``u0 + mu du1``. Finite difference
+    of the assembled tangent, so any problem works:
+
+    * ``central``: (K(u0 + eps du1, s0 + eps) - K(u0 - eps du1, s0 - eps)) / (2 eps); truncation
+      O(eps^2), round-off O(macheps/eps): balanced at eps ~ macheps^(1/3) ~ 6e-6 (times the load
+      scale max(1, |s0|)), i.e. ~1e-10 relative error. Default.
+    * ``forward``: (K(u0 + eps du1, s0 + eps) - K0) / eps with eps ~ sqrt(macheps) ~ 1.5e-8 x
+      scale: ~1e-8 relative error, one assembly fewer.
+
+    Both are exact for tangents linear in the prestress (classical buckling); the load scale
+    makes eps a *relative* perturbation of s (temperature in °C, a load factor ~1, ...).
+    Returns ``(K0, K_sigma, du1, eps)``.
+    """
+    tangent0 = sp.csr_matrix(problem.tangent(state, load_parameter), dtype=float)
+    load_derivative = np.asarray(problem.load_derivative(state, load_parameter), dtype=float)
+    prestress = linear.factorize(tangent0)(-load_derivative)
+    scale = max(1.0, abs(load_parameter))
+    eps64 = np.finfo(float).eps
+    if scheme == "central":
+        eps = step if step is not None else eps64 ** (1.0 / 3.0) * scale
+        plus = problem.tangent(state + eps * prestress, load_parameter + eps)
+        minus = problem.tangent(state - eps * prestress, load_parameter - eps)
+        k_sigma = (sp.csr_matrix(plus) - sp.csr_matrix(minus)) / (2.0 * eps)
+    elif scheme == "forward":
+        eps = step if step is not None else math.sqrt(eps64) * scale
+        plus = problem.tangent(state + eps * prestress, load_parameter + eps)
+        k_sigma = (sp.csr_matrix(plus) - tangent0) / eps
+    else:
+        raise ValueError("scheme must be 'central' or 'forward'")
+    return tangent0, sp.csr_matrix(k_sigma), prestress, eps
+
+
+def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: int = 1, *,
+                    step: float | None = None, scheme: str = "central",
+                    mass=None) -> LinearBuckling:
+    """Linearised buckling about ``(state, load_parameter)`` (ABAQUS *BUCKLE analogue).
+
+    Solves ``(K0 + mu K_sigma) v = 0`` for the smallest positive mu (:func:`geometric_stiffness`
+    gives K_sigma). Neither K0 (saddle point with multipliers) nor K_sigma (indefinite) need be
+    definite, so the symmetric-definite ARPACK modes do not apply; instead the equivalent
+    *standard* problem
+
+        K0^{-1} (-K_sigma) v = (1/mu) v
+
+    (the form ``K_sigma v = (-1/mu) K0 v``) is solved by non-symmetric ARPACK with the factorized
+    K0: the largest |1/mu| are the smallest |mu|; positive real ones are kept. Multiplier and
+    prestress-free directions give 1/mu = 0 and never appear. Modes are M-normalized.
+    Returns :class:`LinearBuckling`; raises :class:`SolverError` if no positive mu is found.
+    """
+    mass = problem.mass() if mass is None else mass
+    tangent0, k_sigma, _, eps = geometric_stiffness(problem, state, load_parameter, step, scheme)
+    size = tangent0.shape[0]
+    solve = linear.factorize(tangent0)
+    wanted = min(size - 2, max(2 * count + 4, 8))
+    if size <= _DENSE_LIMIT or wanted < count:
+        operator = solve(-k_sigma.toarray())
+        inverse_values, vectors = la.eig(operator)
+    else:
+        operator = spla.LinearOperator((size, size), matvec=lambda v: solve(-(k_sigma @ v)),
+                                       dtype=float)
+        inverse_values, vectors = spla.eigs(operator, k=wanted, which="LM", tol=1e-12,
+                                            v0=np.ones(size) / math.sqrt(size))
+    keep = (np.abs(inverse_values.imag) <= 1e-8 * np.abs(inverse_values)) \
+        & (inverse_values.real > 1e-14 * np.abs(inverse_values).max(initial=0.0))
+    if not np.any(keep):
+        raise SolverError("linear_buckling: no positive buckling multiplier (the prestress does "
+                          "not destabilize, or the load must be reversed)")
+    multipliers = 1.0 / inverse_values.real[keep]
+    modes = vectors[:, keep].real
+    order = np.argsort(multipliers)[:count]
+    multipliers, modes = multipliers[order], _normalize_modes(modes[:, order], mass)
+    return LinearBuckling(load_parameter=float(load_parameter + multipliers[0]),
+                          multiplier=float(multipliers[0]), mode=modes[:, 0],
+                          multipliers=multipliers, modes=modes, step=eps)
+
+
+def drift_check(state: np.ndarray, mode: np.ndarray, mass=None, *,
+                relative: bool = False) -> float:
+    """Amplitude of ``state`` along ``mode``: ``(mode^T M state) / (mode^T M mode)``.
+
+    With ``relative=True`` the amplitude times ||mode||_M divided by ||state||_M (0 = no drift,
+    1 = the state is the mode). On a symmetric fundamental path the projection onto an
+    antisymmetric buckling mode should stay at round-off; growth means the solution drifted into
+    the mode (see the module docstring). ``mass=None`` uses the Euclidean inner product.
+    """
+    state = np.asarray(state, float)
+    mode = np.asarray(mode, float)
+    weighted_mode = mode if mass is None else mass @ mode
+    mode_norm2 = float(mode @ weighted_mode)
+    if mode_norm2 <= 0:
+        raise ValueError("mode has zero norm in the given metric")
+    amplitude = float(weighted_mode @ state) / mode_norm2
+    if not relative:
+        return amplitude
+    weighted_state = state if mass is None else mass @ state
+    state_norm = math.sqrt(max(float(state @ weighted_state), 0.0))
+    return 0.0 if state_norm == 0 else abs(amplitude) * math.sqrt(mode_norm2) / state_norm
