@@ -204,3 +204,23 @@ def test_stop_and_direction():
     assert path.status == "stopped"
     assert path.load_parameters[1] < 0 and path.states[1][0] < 0  # pulled upwards
     assert path.load_parameters[-1] < -0.5 * load_limit
+
+
+def test_bordered_system_falls_back_when_tangent_is_singular():
+    """At an exact limit point K is singular but the bordered matrix is not."""
+    from lce_cli.solver.continuation import _Bordered
+
+    tangent = sp.csr_matrix(np.array([[1.0, 1.0], [1.0, 1.0]]))  # singular
+    load_derivative = np.array([1.0, -1.0])
+    border, corner = np.array([1.0, 0.0]), 0.5
+    system = _Bordered(tangent, load_derivative, border, corner)
+    assert system.tangent_solve is None  # used the bordered factorization
+    rhs, rhs_constraint = np.array([1.0, 2.0]), 3.0
+    x, y = system.solve(rhs, rhs_constraint)
+    full = np.block([[tangent.toarray(), load_derivative[:, None]], [border[None, :], [[corner]]]])
+    np.testing.assert_allclose(np.append(x, y), np.linalg.solve(full, np.append(rhs, 3.0)))
+    regular = _Bordered(sp.eye(2, format="csr") * 2.0, load_derivative, border, corner)
+    assert regular.tangent_solve is not None
+    x, y = regular.solve(rhs, rhs_constraint)
+    full[:2, :2] = 2.0 * np.eye(2)
+    np.testing.assert_allclose(np.append(x, y), np.linalg.solve(full, np.append(rhs, 3.0)))
