@@ -22,6 +22,8 @@ SCENE_DEFAULTS: dict[str, dict[str, Any]] = {
         "model": "3d",
         "contact": {"enabled": True, "gap": "0.35 mm"},
         "clamp": "full",
+        # graded toward the clamps: T_critical converges at order ~2.7 instead of ~0.6
+        "mesh": {"grading": 4.0},
     },
     "wrinkling": {
         "lce": {"E": "0.24 MPa", "director": [1, 0, 0]},

@@ -11,8 +11,9 @@ A scene adds its figures with one function::
         ...
 
 :func:`draw` dispatches on the scene name stored in ``results.h5``; if no plotter is registered
-here it imports ``lce_cli.scenes.<scene>`` (where a scene may register its own) and otherwise
-falls back to :func:`path_quantities`, every ``path/<name>`` against temperature.
+here it imports ``lce_cli.post.<scene>`` (the scene's own plot module, matplotlib staying in
+post/) and otherwise falls back to :func:`path_quantities`, every ``path/<name>`` against
+temperature.
 
 Matplotlib is used through ``Figure`` objects rendered by the Agg canvas, never ``pyplot``: no
 GUI backend is touched, no global figure registry fills up in a long sweep, and a notebook's
@@ -66,10 +67,10 @@ def draw(out_dir: str | Path, *, scene: str | None = None) -> list[Path]:
 
 def _plotter_for(scene: str) -> PlotFunction:
     if scene not in PLOTTERS and scene.isidentifier():
-        module = f"lce_cli.scenes.{scene}"
+        module = f"lce_cli.post.{scene}"
         try:
             if importlib.util.find_spec(module) is not None:
-                importlib.import_module(module)  # a scene module may register its plotter
+                importlib.import_module(module)  # the scene's plot module registers itself
         except Exception as error:  # noqa: BLE001 - a broken scene must not block plotting
             warnings.warn(f"could not import {module} for its plots ({error}); "
                           "drawing the generic path plot", stacklevel=3)
