@@ -212,12 +212,13 @@ def test_bordered_system_falls_back_when_tangent_is_singular():
 
     tangent = sp.csr_matrix(np.array([[1.0, 1.0], [1.0, 1.0]]))  # singular
     load_derivative = np.array([1.0, -1.0])
-    border, corner = np.array([1.0, 0.0]), 0.5
+    border, corner = np.array([1.0, 0.0]), 2.0
     system = _Bordered(tangent, load_derivative, border, corner)
     assert system.tangent_solve is None  # used the bordered factorization
     rhs, rhs_constraint = np.array([1.0, 2.0]), 3.0
     x, y = system.solve(rhs, rhs_constraint)
-    full = np.block([[tangent.toarray(), load_derivative[:, None]], [border[None, :], [[corner]]]])
+    full = np.block([[tangent.toarray(), load_derivative[:, None]],
+                     [border[None, :], np.array([[corner]])]])
     np.testing.assert_allclose(np.append(x, y), np.linalg.solve(full, np.append(rhs, 3.0)))
     regular = _Bordered(sp.eye(2, format="csr") * 2.0, load_derivative, border, corner)
     assert regular.tangent_solve is not None
