@@ -212,8 +212,12 @@ class FEProblem:
         return self.reduce(vector)
 
     def tangent(self, state: np.ndarray, load_parameter: float) -> sp.csr_matrix:
+        return self.tangent_at_full(self.full_state(state, load_parameter), load_parameter)
+
+    def tangent_at_full(self, full: np.ndarray, load_parameter: float) -> sp.csr_matrix:
+        """The reduced tangent at a full dof vector, which may come from another problem on
+        the same mesh (the antisymmetric block at a symmetric state)."""
         start = time.perf_counter()
-        full = self.full_state(state, load_parameter)
         matrix = self._pattern.assemble(
             self.assembler.element_matrices(full, self.fields(load_parameter)))
         for term in self.extra_terms:

@@ -161,9 +161,24 @@ class CriticalPoint:
     history: list[tuple[float, float]] = field(default_factory=list)  # (load, mu) evaluated
 
 
+def stability_tangent(problem, state, load_parameter):
+    """The tangent whose spectrum decides stability: ``problem.stability_tangent`` if the
+    problem defines one (e.g. the antisymmetric block of a structure whose fundamental path is
+    solved on its symmetric subspace), else the tangent itself."""
+    own = getattr(problem, "stability_tangent", None)
+    return own(state, load_parameter) if own is not None else problem.tangent(state,
+                                                                               load_parameter)
+
+
+def stability_mass(problem):
+    """The metric of the stability eigenproblem (``problem.stability_mass`` if defined)."""
+    own = getattr(problem, "stability_mass", None)
+    return own() if own is not None else problem.mass()
+
+
 def _stability_at(problem, state, load_parameter, mass, count, shift):
-    values, vectors = lowest_eigenpairs(problem.tangent(state, load_parameter), mass, count,
-                                        shift)
+    values, vectors = lowest_eigenpairs(stability_tangent(problem, state, load_parameter), mass,
+                                        count, shift)
     return float(values[0]), vectors[:, 0]
 
 
@@ -187,7 +202,7 @@ def locate_critical(problem, path_points: Sequence[tuple[float, np.ndarray]], *,
     """
     if len(path_points) != 2:
         raise ValueError("path_points must be two (load_parameter, state) pairs")
-    mass = problem.mass() if mass is None else mass
+    mass = stability_mass(problem) if mass is None else mass
     options = dict(newton_options or {})
     (load_a, state_a), (load_b, state_b) = path_points
     load_a, load_b = float(load_a), float(load_b)
@@ -262,7 +277,7 @@ class StabilityMonitor:
     def __init__(self, problem, *, count: int = 1, mass=None, shift: float | None = None) -> None:
         self.problem = problem
         self.count = count
-        self.mass = problem.mass() if mass is None else mass
+        self.mass = stability_mass(problem) if mass is None else mass
         self.initial_shift = shift
         self.loads: list[float] = []
         self.eigenvalues: list[float] = []
@@ -283,7 +298,8 @@ class StabilityMonitor:
     def __call__(self, step: int, load_parameter: float, state: np.ndarray,
                  info: dict | None = None) -> float:
         values, vectors = lowest_eigenpairs(
-            self.problem.tangent(state, load_parameter), self.mass, self.count, self._shift())
+            stability_tangent(self.problem, state, load_parameter), self.mass, self.count,
+            self._shift())
         mu = float(values[0])
         if self.eigenvalues and self.bracket is None and self.eigenvalues[-1] * mu <= 0:
             self.bracket = [(self.loads[-1], self._previous_state), (float(load_parameter),
@@ -336,23 +352,25 @@ def geometric_stiffness(problem, state: np.ndarray, load_parameter: float,
     * ``forward``: (K(u0 + eps du1, s0 + eps) - K0) / eps with eps ~ sqrt(macheps) ~ 1.5e-8 x
       scale: ~1e-8 relative error, one assembly fewer.
 
+    The prestress increment comes from the problem's own tangent; K0 and K_sigma are the
+    stability tangent's (:func:`stability_tangent`), which may be a block of it.
     Both are exact for tangents linear in the prestress (classical buckling); the load scale
     makes eps a *relative* perturbation of s (temperature in °C, a load factor ~1, ...).
     Returns ``(K0, K_sigma, du1, eps)``.
     """
-    tangent0 = sp.csr_matrix(problem.tangent(state, load_parameter), dtype=float)
     load_derivative = np.asarray(problem.load_derivative(state, load_parameter), dtype=float)
-    prestress = linear.factorize(tangent0)(-load_derivative)
+    prestress = linear.factorize(problem.tangent(state, load_parameter))(-load_derivative)
+    tangent0 = sp.csr_matrix(stability_tangent(problem, state, load_parameter), dtype=float)
     scale = max(1.0, abs(load_parameter))
     eps64 = np.finfo(float).eps
     if scheme == "central":
         eps = step if step is not None else eps64 ** (1.0 / 3.0) * scale
-        plus = problem.tangent(state + eps * prestress, load_parameter + eps)
-        minus = problem.tangent(state - eps * prestress, load_parameter - eps)
+        plus = stability_tangent(problem, state + eps * prestress, load_parameter + eps)
+        minus = stability_tangent(problem, state - eps * prestress, load_parameter - eps)
         k_sigma = (sp.csr_matrix(plus) - sp.csr_matrix(minus)) / (2.0 * eps)
     elif scheme == "forward":
         eps = step if step is not None else math.sqrt(eps64) * scale
-        plus = problem.tangent(state + eps * prestress, load_parameter + eps)
+        plus = stability_tangent(problem, state + eps * prestress, load_parameter + eps)
         k_sigma = (sp.csr_matrix(plus) - tangent0) / eps
     else:
         raise ValueError("scheme must be 'central' or 'forward'")
@@ -376,7 +394,7 @@ def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: in
     prestress-free directions give 1/mu = 0 and never appear. Modes are M-normalized.
     Returns :class:`LinearBuckling`; raises :class:`SolverError` if no positive mu is found.
     """
-    mass = problem.mass() if mass is None else mass
+    mass = stability_mass(problem) if mass is None else mass
     tangent0, k_sigma, _, eps = geometric_stiffness(problem, state, load_parameter, step, scheme)
     size = tangent0.shape[0]
     solve = linear.factorize(tangent0)
