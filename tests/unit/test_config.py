@@ -426,7 +426,7 @@ def test_common_defaults():
     case = load_case(VALVE)
     assert case.temperature.steps == 20
     assert case.mesh.refinement == 1 and case.mesh.element == "quadratic"
-    assert case.mesh.grading == 1.0
+    assert case.mesh.grading == 4.0  # the microvalve grades toward its clamps by default
     analysis = case.analysis
     assert analysis.method == "load_control"
     assert analysis.max_newton_iterations == 25
