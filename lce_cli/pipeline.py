@@ -116,9 +116,10 @@ def run_case(case: Any, out: str | Path | None = None, overrides=None,
             recorder.close()
     total = time.perf_counter() - started
     solve_seconds = _solve_seconds()
-    timing = {"total": total, "assembly": problem.timing["assembly"],
+    assembly = sum(p.timing["assembly"] for p in scene.info.get("problems", [problem]))
+    timing = {"total": total, "assembly": assembly,
               "solve": (solve_seconds - solve_start) if solve_seconds is not None
-              else total - problem.timing["assembly"]}
+              else total - assembly}
     common = dict(scene=case.scene, convention=case.lce.convention, mesh=mesh_info,
                   timing=timing, version=__version__)
     if failure is not None:

@@ -1,0 +1,610 @@
+"""Microvalve (paper Figs. 2-3): a clamped LCE beam heated until it buckles into a channel wall.
+
+Geometry: length L along x between the clamps, width b along y (the channel's direction: the
+beam buckles across it), height H along z (the director).  Heating shortens the beam along the
+director and lengthens it across, so the clamps compress it along x until it buckles sideways.
+
+Modelling no more than the scene needs (each reduction is exact for the quantity it serves):
+
+* Mid-span symmetry (x = L/2: u_x = 0) and mid-height symmetry (z = H/2: u_z = 0, 3D only)
+  hold on the fundamental path and for the first (sideways, symmetric about mid-span) mode.
+* The fundamental path is also symmetric about the mid-width plane y = b/2, while the sideways
+  mode is antisymmetric about it.  At a y-symmetric state the tangent splits exactly into the
+  symmetric and antisymmetric blocks, so the path is solved on the half width with symmetric
+  conditions (u_y = 0 on y = b/2) and the stability eigenproblem is posed on the same half
+  width with antisymmetric conditions (u_x = u_z = 0 there).  Newton then cannot drift into the
+  mode through round-off (the trap of a perfect full model, where the lowest eigenvalue is
+  ~1e-10 near the critical point), and each eigen-solve costs half.
+* Post-buckling and contact break the y-symmetry: they are solved on the full width (still
+  with the two other symmetries), with the first mode mirrored onto it as a geometric
+  imperfection of amplitude A0 = imperfection x b (the paper's route, A0/b = 2.5e-3).
+* `model: plane_stress` is the length-width plane with the incompressible thickness stretch
+  eliminated exactly; the director is then the plane's normal.
+
+Critical temperatures reported: `T_critical_euler` (clamped Euler strut with the case's
+convention: eps_c = pi^2 b^2 / (3 L^2), eps the across-director eigen-strain),
+`T_critical_linear` (linearised buckling about the reference state), `T_critical` (the lowest
+eigenvalue of the antisymmetric tangent block crossing zero along the path, refined by
+Illinois to the case's `analysis.critical_tolerance`), with `T_critical_error_estimate` from
+the same calculation on a 1.5x coarser mesh (Richardson, observed order `ORDER_GRADED`).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.optimize import brentq
+from skfem import MeshHex, MeshQuad
+
+from lce_cli.forms.mixed import MixedAssembler
+from lce_cli.model import (
+    Constraints,
+    FEProblem,
+    Region,
+    cauchy_at_points,
+    vertex_displacement,
+)
+from lce_cli.scenes.base import (
+    Scene,
+    SceneResult,
+    inverse_bulk_modulus,
+    output_mesh,
+    shear_modulus,
+    thermal_load,
+)
+
+# observed convergence order of T_critical on graded meshes (measured by `make study`, see
+# docs/microvalve_study.md); used to turn a two-mesh difference into an error estimate
+ORDER_GRADED = 2.7
+
+
+# ----------------------------------------------------------------------------- geometry
+def graded_nodes(length: float, elements: int, grading: float) -> np.ndarray:
+    """Nodes on [0, length], element sizes growing geometrically from 0 so that the last
+    element is ``grading`` times the first (1 = uniform): fine at the clamp, where the clamped
+    edge meets the free faces in a stress singularity."""
+    if elements == 1 or grading == 1.0:
+        return np.linspace(0.0, length, elements + 1)
+    ratio = grading ** (1.0 / (elements - 1))
+    sizes = ratio ** np.arange(elements)
+    return np.concatenate([[0.0], np.cumsum(sizes)]) * length / sizes.sum()
+
+
+def divisions(case) -> dict[str, int]:
+    """Elements along the half length, the full width and the half height."""
+    k = case.mesh.refinement
+    return {"x": 8 * k, "y": 2 * k, "z": 2 * k}
+
+
+def _mesh(case, half_width: bool, counts: dict[str, int] | None = None):
+    g = case.geometry
+    counts = counts or divisions(case)
+    x = graded_nodes(g.length / 2, counts["x"], case.mesh.grading)
+    ny = counts["y"] // 2 if half_width else counts["y"]
+    y = np.linspace(0.0, g.width / 2 if half_width else g.width, max(ny, 1) + 1)
+    if case.model == "plane_stress":
+        return MeshQuad.init_tensor(x, y)
+    z = np.linspace(0.0, g.height / 2, counts["z"] + 1)
+    return MeshHex.init_tensor(x, y, z)
+
+
+def _check_model(case) -> None:
+    from lce_cli.config import CaseError
+
+    if case.model == "plane_stress":
+        if case.lce.nu < 0.5:
+            raise CaseError(f"{case.lce.nu!r}: plane_stress is for the incompressible LCE;"
+                            " allowed: 0.5", key="lce.nu")
+        if not np.allclose(np.abs(case.lce.director), [0, 0, 1]):
+            raise CaseError(f"{case.lce.director}: the plane-stress model of the length-width"
+                            " plane needs the director along z (the height)",
+                            key="lce.director")
+
+
+# ----------------------------------------------------------------------------- problems
+def _problem(case, mesh, kind: str, load=None, walls=None) -> FEProblem:
+    """``kind``: 'symmetric' / 'antisymmetric' (half width) or 'full' (full width)."""
+    g = case.geometry
+    kinematics = "plane_stress" if case.model == "plane_stress" else "3d"
+    assembler = MixedAssembler(mesh, kinematics)
+    dim = assembler.dim
+    x = assembler.basis.doflocs
+    tol = 1e-9 * g.length
+
+    def dofs(mask, components):
+        nodes = np.flatnonzero(mask)
+        return (dim * nodes[:, None] + np.asarray(components)[None, :]).ravel()
+
+    clamp_components = [0, 1] if (case.clamp == "free_height" and dim == 3) else list(range(dim))
+    fixed = [dofs(x[0] < tol, clamp_components), dofs(np.abs(x[0] - g.length / 2) < tol, [0])]
+    if dim == 3:
+        fixed.append(dofs(np.abs(x[2] - g.height / 2) < tol, [2]))
+    mid_width = np.abs(x[1] - g.width / 2) < tol
+    if kind == "symmetric":
+        fixed.append(dofs(mid_width, [1]))
+    elif kind == "antisymmetric":
+        fixed.append(dofs(mid_width, [c for c in range(dim) if c != 1]))
+    fixed = np.unique(np.concatenate(fixed))
+    region = Region("lce", np.arange(mesh.nelements), shear_modulus(case.lce.E, case.lce.nu),
+                    inverse_bulk_modulus(case.lce.E, case.lce.nu))
+    return FEProblem(assembler, [region], load or thermal_load(case),
+                     Constraints(assembler.n_u, fixed), extra_terms=walls)
+
+
+class SymmetricPath:
+    """The fundamental path on the y-symmetric half, with stability posed on the
+    antisymmetric half: residual/tangent/load derivative/mass are the symmetric problem's,
+    ``stability_tangent``/``stability_mass`` the antisymmetric block at the same state."""
+
+    def __init__(self, symmetric: FEProblem, antisymmetric: FEProblem):
+        self.symmetric, self.antisymmetric = symmetric, antisymmetric
+        self.size = symmetric.size
+        self.residual = symmetric.residual
+        self.tangent = symmetric.tangent
+        self.load_derivative = symmetric.load_derivative
+        self.mass = symmetric.mass
+
+    def stability_tangent(self, state, load_parameter):
+        full = self.symmetric.full_state(state, load_parameter)
+        return self.antisymmetric.tangent_at_full(full, load_parameter)
+
+    def stability_mass(self):
+        return self.antisymmetric.mass()
+
+    def initial_state(self):
+        return self.symmetric.initial_state()
+
+
+# ----------------------------------------------------------------------------- analytic
+def euler_critical_temperature(case, load=None) -> float:
+    """Clamped-clamped Euler strut: eps_c = pi^2 b^2 / (3 L^2) in the across-director
+    eigen-strain of the case's convention (additive: the paper's 66.1 degC)."""
+    load = load or thermal_load(case)
+    g = case.geometry
+    strain_critical = math.pi**2 * g.width**2 / (3.0 * g.length**2)
+    s_star = brentq(lambda s: load.eigen_strain_across(s) - strain_critical, 0.0, 1.0)
+    return load.temperature_at(s_star)
+
+
+def elastica_deflection(case, load, load_parameter: float, strain_critical: float) -> float:
+    """Midspan deflection of the clamped elastica, delta = (2L/pi) sqrt(eps - eps_c)."""
+    eps = load.eigen_strain_across(load_parameter)
+    return 2 * case.geometry.length / math.pi * math.sqrt(max(eps - strain_critical, 0.0))
+
+
+# ----------------------------------------------------------------------------- stability
+def _newton_options(case) -> dict:
+    a = case.analysis
+    return {"rtol": a.rtol, "atol": a.atol, "max_iterations": a.max_newton_iterations}
+
+
+def critical_point(case, counts=None, load=None) -> dict:
+    """T_critical_linear and T_critical (refined) on the y-symmetric half model.
+
+    Cost control: linearised buckling about the reference state (one factorization and an
+    Arnoldi solve) predicts s_lin; the path then goes to 0.97 s_lin in one load step (the
+    fundamental path is nearly linear), brackets the crossing with steps of 3 % of s_lin and
+    refines it by Illinois on the lowest eigenvalue of the antisymmetric block.
+    """
+    from lce_cli.solver.continuation import load_control
+    from lce_cli.solver.errors import SolverError
+    from lce_cli.solver.stability import linear_buckling, locate_critical, lowest_eigenpairs
+
+    load = load or thermal_load(case)
+    mesh = _mesh(case, half_width=True, counts=counts)
+    symmetric = _problem(case, mesh, "symmetric", load)
+    antisymmetric = _problem(case, mesh, "antisymmetric", load)
+    path = SymmetricPath(symmetric, antisymmetric)
+    options = _newton_options(case)
+    counters = {"solves": 0, "eigensolves": 0}
+    state0 = path.initial_state()
+    linear = linear_buckling(path, state0, 0.0)
+    counters["eigensolves"] += 1
+    s_lin = linear.load_parameter
+    result = {"T_critical_linear": load.temperature_at(s_lin) if s_lin <= 1 else math.nan,
+              "s_linear": s_lin, "problems": [symmetric, antisymmetric],
+              "dofs": symmetric.size, "cells": mesh.nelements}
+    if not s_lin <= 1.0:
+        result.update(T_critical=math.nan, s_critical=math.nan, mode=None)
+        return result
+
+    def mu_at(state, s):
+        counters["eigensolves"] += 1
+        values, vectors = lowest_eigenpairs(path.stability_tangent(state, s),
+                                            path.stability_mass(), 1)
+        return float(values[0]), vectors[:, 0]
+
+    def solve_to(state, s_from, s_to):
+        run = load_control(path, state, s_from, s_to, initial_step=abs(s_to - s_from),
+                           min_step=case.analysis.min_step, newton_options=options,
+                           keep_states=False)
+        counters["solves"] += run.steps + 1
+        return run.final_state
+
+    step = 0.03 * s_lin
+    s_a = min(0.97 * s_lin, 1.0)
+    state_a = solve_to(state0, 0.0, s_a)
+    mu_a, _ = mu_at(state_a, s_a)
+    while mu_a <= 0 and s_a > step:  # the nonlinear path buckles earlier than predicted
+        s_new = s_a - step
+        state_a, s_a = solve_to(state_a, s_a, s_new), s_new
+        mu_a, _ = mu_at(state_a, s_a)
+    s_b, state_b, mu_b = s_a, state_a, mu_a
+    while mu_b > 0:
+        if s_b >= 1.0:
+            result.update(T_critical=math.nan, s_critical=math.nan, mode=None)
+            return result
+        s_a, state_a, mu_a = s_b, state_b, mu_b
+        s_new = min(s_b + step, 1.0)
+        state_b, s_b = solve_to(state_b, s_b, s_new), s_new
+        mu_b, _ = mu_at(state_b, s_b)
+    T_est = load.temperature_at(0.5 * (s_a + s_b))
+    ds_dT = abs(load.load_parameter_at(T_est + 0.01) - load.load_parameter_at(T_est - 0.01)) / 0.02
+    tolerance = 0.25 * case.analysis.critical_tolerance * ds_dT
+    try:
+        point = locate_critical(path, [(s_a, state_a), (s_b, state_b)],
+                                load_tolerance=tolerance, newton_options=options,
+                                eigenvalues=(mu_a, mu_b), mass=path.stability_mass())
+    except SolverError:
+        raise
+    counters["solves"] += point.solves
+    counters["eigensolves"] += point.eigensolves
+    result.update(T_critical=load.temperature_at(point.load_parameter),
+                  s_critical=point.load_parameter, mode=point.mode, state=point.state,
+                  antisymmetric=antisymmetric, symmetric=symmetric, **counters)
+    return result
+
+
+def coarser(counts: dict[str, int], ratio: float = 1.5) -> dict[str, int]:
+    """A mesh ``ratio`` times coarser (at least 2 elements along x, 2 across the width)."""
+    return {"x": max(2, round(counts["x"] / ratio)),
+            "y": max(2, 2 * round(counts["y"] / ratio / 2)),
+            "z": max(1, round(counts["z"] / ratio))}
+
+
+# ----------------------------------------------------------------------------- post-buckling
+def mirrored_mode(case, half_problem: FEProblem, mode_state: np.ndarray, load_parameter: float,
+                  full_problem: FEProblem) -> np.ndarray:
+    """The antisymmetric half-width mode mirrored onto the full width: the full displacement
+    vector (n_u) of ``full_problem``; u_y is even about y = b/2, the other components odd."""
+    g = case.geometry
+    half, whole = half_problem.assembler, full_problem.assembler
+    dim = half.dim
+    u_half = half_problem.full_state(mode_state, load_parameter)[: half.n_u].reshape(-1, dim)
+    points = whole.basis.doflocs.T.copy()
+    mirrored = points[:, 1] > g.width / 2 + 1e-12 * g.width
+    source = points.copy()
+    source[mirrored, 1] = g.width - source[mirrored, 1]
+    # exact node matching: the full mesh is the half mesh and its mirror image
+    scale = np.array([g.length, g.width, g.height])[:dim]
+    key_half = {tuple(np.round(p / scale, 9)): i for i, p in enumerate(half.basis.doflocs.T)}
+    index = np.array([key_half[tuple(np.round(p / scale, 9))] for p in source])
+    result = u_half[index].copy()
+    sign = np.where(np.arange(dim) == 1, 1.0, -1.0)
+    result[mirrored] *= sign
+    return result.ravel()
+
+
+def reduced(problem: FEProblem, displacement: np.ndarray) -> np.ndarray:
+    """The free-unknown vector of a full displacement field (pressures zero)."""
+    state = np.zeros(problem.size)
+    mapped = np.flatnonzero(problem.mapping[: problem.assembler.n_u] >= 0)
+    state[problem.mapping[mapped]] = displacement[mapped]
+    return state
+
+
+def _walls(case, problem: FEProblem, which: list[str], perfect_mesh):
+    """Penalty walls on the beam's side faces: at y = -gap (toward -y) and y = b + gap.
+    The faces are picked on the perfect mesh (same topology): the imperfection moves them."""
+    from lce_cli.contact.walls import PenaltyWall, resolve_penalty
+
+    g, gap = case.geometry, case.contact.gap
+    basis = problem.assembler.basis
+    tol = 1e-9 * g.length
+    walls = []
+    sides = {"minus": (lambda p: np.abs(p[1]) < tol, (0.0, 1.0, 0.0), -gap),
+             "plus": (lambda p: np.abs(p[1] - g.width) < tol, (0.0, -1.0, 0.0),
+                      -(g.width + gap))}
+    for side in which:
+        facets, normal, offset = sides[side]
+        dim = problem.assembler.dim
+        facet_indices = perfect_mesh.facets_satisfying(facets, boundaries_only=True)
+        wall = PenaltyWall(basis, facet_indices, normal[:dim], offset, penalty=1.0)
+        wall.penalty = resolve_penalty(case.contact.penalty, case.lce.E, wall.element_size)
+        wall.side = side
+        walls.append(wall)
+    return walls
+
+
+def _imperfect_mesh(mesh, vertex_mode: np.ndarray, amplitude: float):
+    return type(mesh)(mesh.p + amplitude * vertex_mode.T, mesh.t)
+
+
+def midspan_deflection(case, problem: FEProblem, full: np.ndarray) -> float:
+    """Mean u_y over the midspan cross-section (x = L/2)."""
+    assembler = problem.assembler
+    x = assembler.basis.doflocs
+    nodes = np.flatnonzero(np.abs(x[0] - case.geometry.length / 2) < 1e-9 * case.geometry.length)
+    return float(np.mean(full[assembler.dim * nodes + 1]))
+
+
+def stress_extremes(problem: FEProblem, full: np.ndarray, load_parameter: float) -> dict:
+    from lce_cli.material.neo_hookean import von_mises
+
+    sigma = cauchy_at_points(problem, full, load_parameter)
+    return {"max_von_mises": float(von_mises(sigma).max()),
+            "min_axial_stress": float(sigma[0, 0].min())}
+
+
+# ----------------------------------------------------------------------------- the scene
+PAPER = {"T_critical_euler": 66.1, "T_critical_linear": 66.6, "T_critical": 67.0}
+
+
+def build(case) -> Scene:
+    _check_model(case)
+    load = thermal_load(case)
+    full_mesh = _mesh(case, half_width=False)
+    problem = _problem(case, full_mesh, "full", load)
+    points, cells, cell_type = output_mesh(full_mesh)
+    return Scene("microvalve", problem, load, points, cells, cell_type,
+                 info={"full_mesh": full_mesh, "problems": [problem]})
+
+
+def _path_options(case):
+    return dict(initial_step=1.0 / case.temperature.steps, min_step=case.analysis.min_step,
+                max_step=1.0 / case.temperature.steps, newton_options=_newton_options(case),
+                keep_states=False)
+
+
+def _follow(case, problem, callback, stop=None):
+    from lce_cli.solver.continuation import arclength, load_control
+
+    if case.analysis.method == "arclength":
+        return arclength(problem, problem.initial_state(), 0.0, load_end=1.0,
+                         step_size=1.0 / case.temperature.steps, callback=callback, stop=stop,
+                         max_steps=case.analysis.max_steps, rtol=case.analysis.rtol,
+                         atol=case.analysis.atol, keep_states=False)
+    return load_control(problem, problem.initial_state(), 0.0, 1.0, callback=callback, stop=stop,
+                        **_path_options(case))
+
+
+def _follow_buckled(case, problem, callback, critical: dict, mode_u: np.ndarray,
+                    strain_critical: float):
+    """The heating path through the bifurcation onto the buckled branch.
+
+    With a small imperfection the stable buckled branch turns sharply at T_critical, and a
+    load step across it converges to the nearby unstable near-straight equilibrium (deflected
+    against the imperfection).  So the path is followed up to just below the critical load,
+    then the first step beyond it starts from the mode scaled to the elastica amplitude
+    (2L/pi) sqrt(eps - eps_c) (branch switching; with imperfection 0 it is exactly route (b)),
+    and load control continues from there on the buckled branch.
+    """
+    from lce_cli.solver.newton import newton
+
+    s_critical = critical.get("s_critical", math.nan)
+    if not (0.0 < s_critical < 1.0):
+        return _follow(case, problem, callback)
+    from lce_cli.solver.continuation import load_control
+
+    options = _path_options(case)
+    offset = {"steps": 0}
+
+    def shifted(step, s, state, info):
+        callback(step + offset["steps"], s, state, info)
+
+    below = load_control(problem, problem.initial_state(), 0.0, s_critical * (1 - 1e-4),
+                         callback=shifted, **options)
+    offset["steps"] = below.steps
+    step = options["initial_step"]
+    s_next = min(s_critical + 0.5 * step, 1.0)
+    state = below.final_state
+    full = problem.full_state(state, below.load_parameters[-1])
+    current = midspan_deflection(case, problem, full)
+    target = case.analysis.branch * elastica_deflection(case, problem.load, s_next,
+                                                        strain_critical)
+    predictor = state + (target - current) * reduced(problem, mode_u)
+    solved = newton(problem, predictor, s_next, **options["newton_options"])
+    offset["steps"] += 1
+    callback(offset["steps"], s_next, solved.state, {"iterations": solved.iterations,
+                                                    "step_size": s_next - s_critical})
+    if s_next < 1.0:
+        offset["steps"] += 0
+        rest = load_control(problem, solved.state, s_next, 1.0,
+                            callback=lambda k, s, x, info: None if k == 0 else shifted(k, s, x,
+                                                                                        info),
+                            **options)
+        return rest
+    return below
+
+
+def analyse(scene: Scene, case, recorder) -> SceneResult:
+    from lce_cli.solver.newton import newton
+
+    load, g = scene.load, case.geometry
+    quantities: dict[str, float] = {"T_critical_euler": euler_critical_temperature(case, load)}
+    # --- critical temperatures, with a two-mesh error estimate
+    fine = critical_point(case, load=load)
+    coarse_counts = coarser(divisions(case))
+    coarse = critical_point(case, counts=coarse_counts, load=load)
+    scene.info["problems"] += fine["problems"] + coarse["problems"]
+    ratio = divisions(case)["x"] / coarse_counts["x"]
+    quantities["T_critical_linear"] = fine["T_critical_linear"]
+    quantities["T_critical"] = fine["T_critical"]
+    quantities["T_critical_coarse"] = coarse["T_critical"]
+    quantities["T_critical_error_estimate"] = abs(fine["T_critical"] - coarse["T_critical"]) / (
+        ratio**ORDER_GRADED - 1.0)
+    stability_cost = {"solves": fine.get("solves", 0), "eigensolves": fine.get("eigensolves", 0),
+                      "dofs": fine["dofs"]}
+    full_mesh = scene.info["full_mesh"]
+    sides = []
+    if case.contact.enabled:
+        sides = ["minus", "plus"] if case.contact.walls == "both" else (
+            ["plus"] if case.analysis.branch > 0 else ["minus"])
+    perfect = scene.problem
+    dim = perfect.assembler.dim
+    if fine["mode"] is None:  # no buckling below the final temperature: perfect path only
+        mode_u = np.zeros(perfect.assembler.n_u)
+    else:
+        mode_u = mirrored_mode(case, fine["antisymmetric"], fine["mode"], fine["s_critical"],
+                               perfect)
+        nodes = perfect.assembler.basis.doflocs
+        midspan = np.flatnonzero(np.abs(nodes[0] - g.length / 2) < 1e-9 * g.length)
+        mode_u *= case.analysis.branch / np.mean(mode_u[dim * midspan + 1])
+    vertex_mode = mode_u.reshape(-1, dim)[perfect.assembler.basis.nodal_dofs[0]]
+    if fine["mode"] is not None:
+        recorder.writer.write_mode(0, {"displacement": vertex_mode}, {
+            "T_critical": fine["T_critical"], "load_parameter": fine["s_critical"],
+            "normalisation": "mean midspan u_y = branch (+-1)"})
+    amplitude = case.analysis.imperfection * g.width
+    imperfect = _imperfect_mesh(full_mesh, vertex_mode, amplitude)
+
+    # --- the free path first (no walls), to report with- and without-contact deflections
+    strain_critical = (load.eigen_strain_across(fine["s_critical"])
+                       if fine["mode"] is not None else math.inf)
+    free_curve: list[tuple[float, float]] = []
+    if sides:
+        free = _problem(case, imperfect, "full", load)
+        scene.info["problems"].append(free)
+
+        def free_callback(step, s, state, info):
+            full = free.full_state(state, s)
+            free_curve.append((load.temperature_at(s), midspan_deflection(case, free, full)))
+
+        _follow_buckled(case, free, free_callback, fine, mode_u, strain_critical)
+        recorder.writer.write_array("free_path/temperature", np.array([c[0] for c in free_curve]))
+        recorder.writer.write_array("free_path/midspan_deflection",
+                                    np.array([c[1] for c in free_curve]))
+
+    # --- the path with contact
+    problem = _problem(case, imperfect, "full", load)
+    walls = _walls(case, problem, sides, full_mesh)
+    problem.extra_terms.extend(walls)
+    scene.info["problems"].append(problem)
+    track = {"peak_von_mises": 0.0, "min_axial_stress": 0.0, "last": None, "first_contact": None}
+
+    def clearance(full, s):
+        return min((float(w.gap(full[: problem.assembler.n_u], s).min()) for w in walls),
+                   default=math.inf)
+
+    def callback(step, s, state, info):
+        full = problem.full_state(state, s)
+        T = load.temperature_at(s)
+        values = {"midspan_deflection": midspan_deflection(case, problem, full),
+                  "clearance": clearance(full, s)}
+        if free_curve:
+            temps, defl = np.array(free_curve).T
+            values["midspan_deflection_free"] = float(np.interp(T, temps, defl))
+        values["midspan_deflection_elastica"] = case.analysis.branch * elastica_deflection(
+            case, load, s, strain_critical) if math.isfinite(strain_critical) else 0.0
+        stats = [w.statistics(full, s) for w in walls]
+        values["max_penetration"] = max((st["max_penetration"] for st in stats), default=0.0)
+        values["max_contact_pressure"] = max((st["max_contact_pressure"] for st in stats),
+                                             default=0.0)
+        values["contact_force"] = sum(st["contact_force"] for st in stats)
+        values["contact_length"] = _contact_length(case, walls, full, s)
+        values.update(stress_extremes(problem, full, s))
+        track["peak_von_mises"] = max(track["peak_von_mises"], values["max_von_mises"])
+        track["min_axial_stress"] = min(track["min_axial_stress"], values["min_axial_stress"])
+        if values["max_contact_pressure"] > 0:
+            for w in walls:
+                coords, pressure = w.pressure_profile(full, s)
+                if pressure.max() > 0:
+                    recorder.writer.write_array(
+                        f"contact_pressure/step_{recorder.steps}",
+                        np.column_stack([coords, pressure]),
+                        {"temperature": T, "side": w.side, "columns": "X Y [Z] pressure",
+                         "contact_length": values["contact_length"]})
+            if track["first_contact"] is None:
+                track["first_contact"] = (track["last"], (s, state.copy()))
+        track["last"] = (s, state.copy())
+        recorder.record(step, s, state, values, info, problem=problem)
+        track["values"] = values
+
+    _follow_buckled(case, problem, callback, fine, mode_u, strain_critical)
+    final = track["values"]
+    quantities.update(
+        T_final=load.temperature_at(1.0),
+        max_deflection=final["midspan_deflection"],
+        max_contact_pressure=final["max_contact_pressure"],
+        contact_length=final["contact_length"],
+        max_penetration=final["max_penetration"],
+        max_von_mises=track["peak_von_mises"],
+        min_axial_stress=track["min_axial_stress"],
+    )
+    if free_curve:
+        quantities["max_deflection_free"] = free_curve[-1][1]
+    quantities["T_first_contact"] = math.nan
+    if track["first_contact"] is not None and track["first_contact"][0] is not None:
+        (s_a, x_a), (s_b, x_b) = track["first_contact"]
+        quantities["T_first_contact"] = _refine_contact(
+            problem, walls, clearance, (s_a, x_a), (s_b, x_b), load, newton,
+            _newton_options(case))
+    if sides and quantities["max_penetration"] > 0.02 * case.contact.gap:
+        import warnings
+
+        warnings.warn(f"max_penetration {quantities['max_penetration']:.3g} m exceeds 2 % of the"
+                      " gap: raise contact.penalty", stacklevel=2)
+    units = {name: "degC" for name in quantities if name.startswith("T_")}
+    units.update(max_deflection="m", max_deflection_free="m", max_contact_pressure="Pa",
+                 contact_length="m", max_penetration="m", max_von_mises="Pa",
+                 min_axial_stress="Pa", T_critical_error_estimate="K")
+    units = {k: v for k, v in units.items() if k in quantities}
+    reference = {"T_critical_euler": quantities["T_critical_euler"],
+                 "T_critical": quantities["T_critical_euler"],
+                 "T_critical_linear": quantities["T_critical_euler"]}
+    if sides:
+        eps_touch = (euler_strain(case) + (math.pi * case.contact.gap / (2 * g.length)) ** 2)
+        try:
+            s_touch = brentq(lambda s: load.eigen_strain_across(s) - eps_touch, 0.0, 1.0)
+            reference["T_first_contact"] = load.temperature_at(s_touch)
+        except ValueError:
+            pass
+        reference["max_deflection"] = case.analysis.branch * case.contact.gap
+    extra = {"paper": PAPER, "stability_cost": stability_cost,
+             "mesh_divisions": divisions(case), "coarse_divisions": coarse_counts,
+             "imperfection_amplitude": amplitude, "walls": sides,
+             "penalty": [w.penalty for w in walls]}
+    return SceneResult(quantities, units, reference, extra)
+
+
+def euler_strain(case) -> float:
+    return math.pi**2 * case.geometry.width**2 / (3.0 * case.geometry.length**2)
+
+
+def _contact_length(case, walls, full, s) -> float:
+    """Extent D of the contact along x, mirrored about mid-span (the model is the half
+    length): D = 2 (L/2 - x_min) over the contact points; 0 without contact."""
+    x_min = math.inf
+    for w in walls:
+        coords, pressure = w.pressure_profile(full, s)
+        touching = pressure > 0
+        if np.any(touching):
+            x_min = min(x_min, float(coords[touching, 0].min()))
+    return 0.0 if not math.isfinite(x_min) else 2.0 * (case.geometry.length / 2 - x_min)
+
+
+def _refine_contact(problem, walls, clearance, point_a, point_b, load, newton, options,
+                    iterations: int = 6) -> float:
+    """First contact: the load where the clearance reaches zero, by secant steps between the
+    last step without and the first with contact (the clearance is smooth before touching)."""
+    (s_a, x_a), (s_b, x_b) = point_a, point_b
+    c_a = clearance(problem.full_state(x_a, s_a), s_a)
+    c_b = clearance(problem.full_state(x_b, s_b), s_b)
+    for _ in range(iterations):
+        if c_a == c_b:
+            break
+        s_new = s_b - c_b * (s_b - s_a) / (c_b - c_a)
+        if not (min(s_a, s_b) < s_new < max(s_a, s_b)):
+            break
+        guess = x_a + (s_new - s_a) / (s_b - s_a) * (x_b - x_a)
+        x_new = newton(problem, guess, s_new, **options).state
+        c_new = clearance(problem.full_state(x_new, s_new), s_new)
+        if c_new > 0:
+            s_a, x_a, c_a = s_new, x_new, c_new
+        else:
+            s_b, x_b, c_b = s_new, x_new, c_new
+        if abs(c_new) < 1e-6 * abs(c_a - c_b) + 1e-12:
+            break
+    s_touch = s_a - c_a * (s_b - s_a) / (c_b - c_a) if c_b != c_a else s_b
+    return load.temperature_at(s_touch)
