@@ -573,15 +573,13 @@ def euler_strain(case) -> float:
 
 
 def _contact_length(case, walls, full, s) -> float:
-    """Extent D of the contact along x, mirrored about mid-span (the model is the half
-    length): D = 2 (L/2 - x_min) over the contact points; 0 without contact."""
-    x_min = math.inf
-    for w in walls:
-        coords, pressure = w.pressure_profile(full, s)
-        touching = pressure > 0
-        if np.any(touching):
-            x_min = min(x_min, float(coords[touching, 0].min()))
-    return 0.0 if not math.isfinite(x_min) else 2.0 * (case.geometry.length / 2 - x_min)
+    """Extent D of the contact along the beam, on the finely sampled reference surface:
+    the model is the half length (mirrored about mid-span) and, in 3D, the half height, so
+    D = 2 x (contact length) in 2D and 2 x (contact area) / (H/2) in 3D (the mean over z)."""
+    measure = sum(w.statistics(full, s)["contact_measure"] for w in walls)
+    if case.model == "plane_stress":
+        return 2.0 * measure
+    return 2.0 * measure / (case.geometry.height / 2)
 
 
 def _refine_contact(problem, walls, clearance, point_a, point_b, load, newton, options,
