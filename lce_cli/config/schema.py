@@ -294,8 +294,10 @@ class CuboidCase(Case):
 
 class MicrovalveCase(Case):
     scene: Literal["microvalve"] = Field("microvalve", description="which problem to set up")
-    model: Literal["3d", "plane_stress"] = Field(
-        "3d", description="kinematic model: 3d half model, or plane_stress (length–width plane)"
+    model: Literal["3d", "plane_stress", "generalized_plane_strain"] = Field(
+        "3d",
+        description="kinematic model: 3d half model, or the length–width plane in plane_stress "
+        "or generalized_plane_strain (height stretch = eigen-stretch: no elastic strain along it)",
     )
     geometry: MicrovalveGeometry = Field(
         default_factory=MicrovalveGeometry, description="dimensions of the beam"

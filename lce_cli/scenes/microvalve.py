@@ -83,7 +83,7 @@ def _mesh(case, half_width: bool, counts: dict[str, int] | None = None):
     x = graded_nodes(g.length / 2, counts["x"], case.mesh.grading)
     ny = counts["y"] // 2 if half_width else counts["y"]
     y = np.linspace(0.0, g.width / 2 if half_width else g.width, max(ny, 1) + 1)
-    if case.model == "plane_stress":
+    if case.model != "3d":
         return MeshQuad.init_tensor(x, y)
     z = np.linspace(0.0, g.height / 2, counts["z"] + 1)
     return MeshHex.init_tensor(x, y, z)
@@ -92,13 +92,13 @@ def _mesh(case, half_width: bool, counts: dict[str, int] | None = None):
 def _check_model(case) -> None:
     from lce_cli.config import CaseError
 
-    if case.model == "plane_stress":
-        if case.lce.nu < 0.5:
+    if case.model != "3d":
+        if case.model == "plane_stress" and case.lce.nu < 0.5:
             raise CaseError(f"{case.lce.nu!r}: plane_stress is for the incompressible LCE;"
                             " allowed: 0.5", key="lce.nu")
         if not np.allclose(np.abs(case.lce.director), [0, 0, 1]):
-            raise CaseError(f"{case.lce.director}: the plane-stress model of the length-width"
-                            " plane needs the director along z (the height)",
+            raise CaseError(f"{case.lce.director}: the 2D models of the length-width"
+                            " plane need the director along z (the height)",
                             key="lce.director")
 
 
@@ -106,8 +106,7 @@ def _check_model(case) -> None:
 def _problem(case, mesh, kind: str, load=None, walls=None) -> FEProblem:
     """``kind``: 'symmetric' / 'antisymmetric' (half width) or 'full' (full width)."""
     g = case.geometry
-    kinematics = "plane_stress" if case.model == "plane_stress" else "3d"
-    assembler = MixedAssembler(mesh, kinematics)
+    assembler = MixedAssembler(mesh, case.model)
     dim = assembler.dim
     x = assembler.basis.doflocs
     tol = 1e-9 * g.length
@@ -577,7 +576,7 @@ def _contact_length(case, walls, full, s) -> float:
     the model is the half length (mirrored about mid-span) and, in 3D, the half height, so
     D = 2 x (contact length) in 2D and 2 x (contact area) / (H/2) in 3D (the mean over z)."""
     measure = sum(w.statistics(full, s)["contact_measure"] for w in walls)
-    if case.model == "plane_stress":
+    if case.model != "3d":
         return 2.0 * measure
     return 2.0 * measure / (case.geometry.height / 2)
 
