@@ -43,7 +43,6 @@ from lce_cli.model import (
     FEProblem,
     Region,
     cauchy_at_points,
-    vertex_displacement,
 )
 from lce_cli.scenes.base import (
     Scene,
@@ -400,9 +399,9 @@ def _follow_buckled(case, problem, callback, critical: dict, mode_u: np.ndarray,
     state = below.final_state
     full = problem.full_state(state, below.load_parameters[-1])
     current = midspan_deflection(case, problem, full)
-    target = case.analysis.branch * elastica_deflection(case, problem.load, s_next,
-                                                        strain_critical)
-    predictor = state + (target - current) * reduced(problem, mode_u)
+    # mode_u is normalised so that a unit amplitude moves mid-span by `branch` (+-1)
+    amplitude = elastica_deflection(case, problem.load, s_next, strain_critical)
+    predictor = state + (amplitude - case.analysis.branch * current) * reduced(problem, mode_u)
     solved = newton(problem, predictor, s_next, **options["newton_options"])
     offset["steps"] += 1
     callback(offset["steps"], s_next, solved.state, {"iterations": solved.iterations,
