@@ -204,9 +204,10 @@ class PenaltyWall:
 
         ``max_penetration`` (m, >= 0), the contact measure on the reference surface where
         g < 0 (``contact_length`` in 2D, ``contact_area`` in 3D, also as ``contact_measure``)
-        and ``max_contact_pressure`` = eps * max_penetration (Pa, nominal) are taken on a fine
-        sampling of the facets (``samples`` per direction, facet edges included) and at the
-        penalty points, so the contact front is located to h / samples.  ``contact_force`` =
+        are taken on a fine sampling of the facets (``samples`` per direction, facet edges
+        included) and at the penalty points, so the contact front is located to h / samples;
+        ``max_contact_pressure`` = eps * (largest penetration at the penalty points) (Pa,
+        nominal) is the largest pressure the discretisation applies.  ``contact_force`` =
         int t_N dA at the penalty quadrature points (N; N/m in 2D) is exactly the normal
         resultant of :meth:`residual`, i.e. the force the wall puts on the body along n.
         ``penetration_per_size`` is max_penetration / element_size (keep it << 1);
@@ -224,7 +225,11 @@ class PenaltyWall:
             "max_penetration": penetration,
             name: measure,
             "contact_measure": measure,
-            "max_contact_pressure": self.penalty * penetration,
+            # the pressure the discretisation applies lives at the penalty points; between
+            # them the sampled surface may penetrate a little more (reported above), which
+            # tends to a finite value, not zero, as the penalty grows
+            "max_contact_pressure": self.penalty * max(0.0, float(-quad_gap.min())),
+            "max_penetration_at_penalty_points": max(0.0, float(-quad_gap.min())),
             "contact_force": force,
             "penetration_per_size": penetration / self.element_size,
             "active_points": int(np.count_nonzero(quad_gap < 0.0)),

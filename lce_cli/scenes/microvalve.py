@@ -497,6 +497,8 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
             case, load, s, strain_critical) if math.isfinite(strain_critical) else 0.0
         stats = [w.statistics(full, s) for w in walls]
         values["max_penetration"] = max((st["max_penetration"] for st in stats), default=0.0)
+        values["max_penetration_at_penalty_points"] = max(
+            (st["max_penetration_at_penalty_points"] for st in stats), default=0.0)
         values["max_contact_pressure"] = max((st["max_contact_pressure"] for st in stats),
                                              default=0.0)
         values["contact_force"] = sum(st["contact_force"] for st in stats)
@@ -527,6 +529,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
         max_contact_pressure=final["max_contact_pressure"],
         contact_length=final["contact_length"],
         max_penetration=final["max_penetration"],
+        max_penetration_at_penalty_points=final["max_penetration_at_penalty_points"],
         max_von_mises=track["peak_von_mises"],
         min_axial_stress=track["min_axial_stress"],
     )
@@ -546,6 +549,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     units = {name: "degC" for name in quantities if name.startswith("T_")}
     units.update(max_deflection="m", max_deflection_free="m", max_contact_pressure="Pa",
                  contact_length="m", max_penetration="m", max_von_mises="Pa",
+                 max_penetration_at_penalty_points="m",
                  min_axial_stress="Pa", T_critical_error_estimate="K")
     units = {k: v for k, v in units.items() if k in quantities}
     reference = {"T_critical_euler": quantities["T_critical_euler"],
