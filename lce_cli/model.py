@@ -91,33 +91,49 @@ class NodalForce:
 
 
 class _ReducedPattern:
-    """Scatter map from element matrix entries to the data array of a fixed reduced CSR."""
+    """Scatter map from element matrix entries to the data array of a fixed reduced CSR.
+
+    ``slot`` gives, for every entry of the (e, nl, nl) element matrices, its position in the
+    CSR data array, or the dump slot ``nnz`` for entries on fixed dofs: one ``bincount`` over
+    the raw element matrices assembles (no gather of the valid entries first)."""
 
     def __init__(self, local_dofs: np.ndarray, mapping: np.ndarray, n_free: int):
         rows = mapping[local_dofs]  # (nl, e)
-        nl = rows.shape[0]
-        r = np.broadcast_to(rows.T[:, :, None], (rows.shape[1], nl, nl)).ravel()
-        c = np.broadcast_to(rows.T[:, None, :], (rows.shape[1], nl, nl)).ravel()
-        self.valid = np.flatnonzero((r >= 0) & (c >= 0))
-        keys = r[self.valid].astype(np.int64) * n_free + c[self.valid]
-        unique, self.inverse = np.unique(keys, return_inverse=True)
-        indices = (unique % n_free).astype(np.int32)
-        row_of = unique // n_free
-        indptr = np.zeros(n_free + 1, dtype=np.int64)
-        np.add.at(indptr, row_of + 1, 1)
-        self.indptr, self.indices = np.cumsum(indptr), indices
-        self.n_free = n_free
+        nl, ne = rows.shape
+        r = np.broadcast_to(rows.T[:, :, None], (ne, nl, nl)).ravel()
+        c = np.broadcast_to(rows.T[:, None, :], (ne, nl, nl)).ravel()
+        valid = np.flatnonzero((r >= 0) & (c >= 0))
+        keys = r[valid].astype(np.int64) * n_free + c[valid]
+        # np.unique(return_inverse) by hand: one argsort, no second sort for the inverse
+        order = np.argsort(keys)
+        keys = keys[order]
+        first = np.empty(keys.size, dtype=bool)
+        first[:1] = True
+        np.not_equal(keys[1:], keys[:-1], out=first[1:])
+        unique = keys[first]
+        del keys
+        nnz = unique.size
+        self.slot = np.full(r.size, nnz, dtype=np.intp)
+        self.slot[valid[order]] = np.cumsum(first) - 1
+        self.indices = (unique % n_free).astype(np.int32)
+        self.indptr = np.zeros(n_free + 1, dtype=np.int64)
+        np.cumsum(np.bincount(unique // n_free, minlength=n_free), out=self.indptr[1:])
+        self.n_free, self.nnz = n_free, nnz
+        self._scaled_slots = self._slot_scale = None
 
     def set_scaling(self, scale: np.ndarray) -> None:
-        """Symmetric diagonal scaling D K D applied on every assembly."""
+        """Symmetric diagonal scaling D K D applied on every assembly (only the entries whose
+        factor differs from 1 are touched: the pressure rows and columns)."""
         rows = np.repeat(np.arange(self.n_free), np.diff(self.indptr))
-        self.entry_scale = scale[rows] * scale[self.indices]
+        entry_scale = scale[rows] * scale[self.indices]
+        self._scaled_slots = np.flatnonzero(entry_scale != 1.0)
+        self._slot_scale = entry_scale[self._scaled_slots]
 
     def assemble(self, element_matrices: np.ndarray) -> sp.csr_matrix:
-        data = np.bincount(self.inverse, weights=element_matrices.ravel()[self.valid],
-                           minlength=self.indices.size)
-        if getattr(self, "entry_scale", None) is not None:
-            data *= self.entry_scale
+        data = np.bincount(self.slot, weights=element_matrices.ravel(),
+                           minlength=self.nnz + 1)[: self.nnz]
+        if self._scaled_slots is not None:
+            data[self._scaled_slots] *= self._slot_scale
         return sp.csr_matrix((data, self.indices, self.indptr), shape=(self.n_free,) * 2)
 
 

@@ -90,6 +90,8 @@ class MixedAssembler:
             + np.arange(self.pressure_per_element)[:, None]
         )
         self.local_dofs = np.vstack([u_dofs, p_dofs])  # (nl, e)
+        # full-state index of the element-local displacements (a, i, e), gathered per chunk
+        self._u_index = dim * self.node_dofs[:, None, :] + np.arange(dim)[None, :, None]
 
     # ------------------------------------------------------------------ helpers
     def _pressure_basis(self) -> np.ndarray:
@@ -107,14 +109,17 @@ class MixedAssembler:
 
     def split(self, full_state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Element-local displacement (a, i, e) and pressure coefficients (m, e)."""
-        u = full_state[: self.n_u]
-        u_local = u[self.dim * self.node_dofs[:, None, :] + np.arange(self.dim)[None, :, None]]
+        u_local = full_state[: self.n_u][self._u_index]
         p_local = full_state[self.n_u :].reshape(self.n_elements, -1).T
         return u_local, p_local
 
     def deformation_gradient(self, u_local: np.ndarray, elements=slice(None)) -> np.ndarray:
         """In-plane/3D F = I + grad u at the points of the selected elements."""
-        grad_u = np.einsum("aie,aJeq->iJeq", u_local[:, :, elements], self.grad[:, :, elements])
+        return self._chunk_F(u_local[:, :, elements], elements)
+
+    def _chunk_F(self, u_chunk: np.ndarray, elements) -> np.ndarray:
+        """F from the displacements (a, i, e) of just ``elements``."""
+        grad_u = np.einsum("aie,aJeq->iJeq", u_chunk, self.grad[:, :, elements])
         return grad_u + np.eye(self.dim)[:, :, None, None]
 
     def _full_F(self, F: np.ndarray, eigen_stretch: np.ndarray) -> np.ndarray:
@@ -131,8 +136,8 @@ class MixedAssembler:
     def response(self, full_state, fields: ElementFields, elements=slice(None),
                  with_tangent: bool = True):
         """Material response at the points of ``elements`` (a slice or index array)."""
-        u_local, p_local = self.split(full_state)
-        F = self.deformation_gradient(u_local, elements)
+        # gather only this chunk's dofs (split() of the whole mesh per chunk is quadratic)
+        F = self._chunk_F(full_state[self._u_index[:, :, elements]], elements)
         G = fields.eigen_stretch[:, :, elements]
         G_inv = np.moveaxis(np.linalg.inv(np.moveaxis(G, -1, 0)), 0, -1)
         det_G = np.linalg.det(np.moveaxis(G, -1, 0))[:, None]
@@ -146,8 +151,8 @@ class MixedAssembler:
         if self.displacement_only:
             return self._pointwise_volumetric(F3, G_inv[:, :, :, None], det_G, mu, inv_bulk,
                                               with_tangent)
-        pressure = np.einsum("me,meq->eq", p_local[:, elements],
-                             self.pressure_basis[:, elements])
+        p_local = full_state[self.n_u :].reshape(self.n_elements, -1)[elements].T
+        pressure = np.einsum("me,meq->eq", p_local, self.pressure_basis[:, elements])
         return mixed_neo_hookean(F3, G_inv[:, :, :, None], det_G, pressure, mu, inv_bulk,
                                  with_tangent)
 
@@ -169,9 +174,19 @@ class MixedAssembler:
                 "iJ...,kL...->iJkL...", F_inv_T, F_inv_T)
         return resp
 
-    def _chunks(self):
-        for start in range(0, self.n_elements, self.chunk):
-            yield slice(start, min(start + self.chunk, self.n_elements))
+    def _chunks(self, chunk: int | None = None):
+        chunk = chunk or self.chunk
+        for start in range(0, self.n_elements, chunk):
+            yield slice(start, min(start + chunk, self.n_elements))
+
+    # The tangent's largest temporary is (q, J, i, k, b) per element (19683 doubles for Q2 hex):
+    # keeping a chunk of them in cache (~5 MB) beats large chunks by 1.5x (measured on a 2-core
+    # SkylakeX at 50k unknowns: 32 elements 212 ms, 512 elements 460 ms per tangent).
+    _MATRIX_CHUNK_DOUBLES = 640_000
+
+    def _matrix_chunk(self) -> int:
+        d, na, nq = self.dim, self.n_local_nodes, self.dx.shape[1]
+        return max(1, min(self.chunk, self._MATRIX_CHUNK_DOUBLES // (nq * d**3 * na)))
 
     # ------------------------------------------------------------------ forms
     def energy(self, full_state: np.ndarray, fields: ElementFields) -> float:
@@ -198,29 +213,38 @@ class MixedAssembler:
         return np.bincount(self.local_dofs.ravel(), weights=local.ravel(), minlength=self.size)
 
     def element_matrices(self, full_state: np.ndarray, fields: ElementFields) -> np.ndarray:
-        """Element tangents (e, nl, nl), in the ordering of ``local_dofs``."""
+        """Element tangents (e, nl, nl), in the ordering of ``local_dofs``.
+
+        K[a i, b k] = sum_q grad[a, J] A[i J k L] dx grad[b, L] as two batched matmuls with the
+        element axis outermost: M[e, q, (J i k), b] = A dx [e, q, (J i k), L] @ grad[e, q, L, b]
+        over the points, then K[e, a, (i k b)] = grad[e, a, (q J)] @ M[e, (q J), (i k b)]; the
+        result is written straight into the (a, i, b, k) block of ``out``."""
         d, na = self.dim, self.n_local_nodes
         nu_loc = na * d
         nl = self.local_dofs.shape[0]
+        nq = self.dx.shape[1]
+        npp = self.pressure_per_element
         out = np.empty((self.n_elements, nl, nl))
-        for elements in self._chunks():
+        for elements in self._chunks(self._matrix_chunk()):
             resp = self.response(full_state, fields, elements, with_tangent=True)
             dx = self.dx[elements]
-            grad = self.grad[:, :, elements]
-            A = resp.tangent[:d, :d, :d, :d]
             ne = dx.shape[0]
-            # B[e, a, i, k, q, L] = sum_J grad[a, J] A[i, J, k, L]
-            B = np.einsum("aJeq,iJkLeq->eaikqL", grad, A, optimize=True)
-            B = B.reshape(ne, na * d * d, -1)
-            W = np.einsum("bLeq,eq->eqLb", grad, dx).reshape(ne, -1, na)
-            K = np.matmul(B, W).reshape(ne, na, d, d, na)  # (e, a, i, k, b)
-            out[elements, :nu_loc, :nu_loc] = K.transpose(0, 1, 2, 4, 3).reshape(ne, nu_loc,
-                                                                                  nu_loc)
-            if self.pressure_per_element:
-                psi = self.pressure_basis[:, elements]
-                C = resp.pressure_coupling[:d, :d] * dx
-                K_up = np.einsum("aJeq,iJeq,meq->eaim", grad, C, psi, optimize=True)
-                K_up = K_up.reshape(ne, nu_loc, -1)
+            grad = self.grad[:, :, elements]  # (a, J, e, q)
+            grad_qLb = np.ascontiguousarray(grad.transpose(2, 3, 1, 0))  # (e, q, L, b)
+            grad_aqJ = np.ascontiguousarray(grad.transpose(2, 0, 3, 1)).reshape(ne, na, nq * d)
+            A = resp.tangent[:d, :d, :d, :d] * dx  # (i, J, k, L, e, q)
+            A = np.ascontiguousarray(A.transpose(4, 5, 1, 0, 2, 3)).reshape(ne, nq, d**3, d)
+            M = np.matmul(A, grad_qLb)  # (e, q, J i k, b)
+            K = np.matmul(grad_aqJ, M.reshape(ne, nq * d, d * d * na))  # (e, a, i k b)
+            block = out[elements, :nu_loc, :nu_loc].reshape(ne, na, d, na, d)  # a view
+            block[...] = K.reshape(ne, na, d, d, na).transpose(0, 1, 2, 4, 3)
+            if npp:
+                psi = self.pressure_basis[:, elements]  # (m, e, q)
+                C = resp.pressure_coupling[:d, :d] * dx  # (i, J, e, q)
+                # CP[e, q, J, i, m] = C[i, J] psi[m]
+                CP = C.transpose(2, 3, 1, 0)[..., None] * psi.transpose(1, 2, 0)[:, :, None, None]
+                K_up = np.matmul(grad_aqJ, CP.reshape(ne, nq * d, d * npp))  # (e, a, i m)
+                K_up = K_up.reshape(ne, nu_loc, npp)
                 K_pp = np.einsum("eq,meq,neq->emn", resp.constraint_pressure * dx, psi, psi)
                 out[elements, :nu_loc, nu_loc:] = K_up
                 out[elements, nu_loc:, :nu_loc] = K_up.transpose(0, 2, 1)
