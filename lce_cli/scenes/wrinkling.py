@@ -1,0 +1,560 @@
+"""Wrinkling (paper Fig. 5): a stiff thin film on an LCE substrate heated until it wrinkles.
+
+Model (2D, the x-y plane; x along the director, y through the thickness):
+
+* substrate 0 <= y <= H = ratio x h, incompressible neo-Hookean LCE (mixed Q2/P1disc) with the
+  eigen-stretch of eq. 1, on a rigid base; film H <= y <= H + h, compressible neo-Hookean
+  (finite bulk modulus, no eigen-stretch, ``Region(thermal=False)``), bonded.
+* The substrate's contraction along x is imposed kinematically: the cell is periodic in x and
+  every x displacement is split as u_x = (lambda_x(s) - 1) X + v_x with v periodic, v = 0 on the
+  base.  lambda_x(s) is the *free* (sigma_xx = sigma_yy = 0) in-plane stretch of the substrate
+  with the eigen-stretch, solved from the material law (``free_in_plane_stretch``): with F33 = 1
+  (``plane_strain``, the paper's 2D model) it is rho^(3/4), rho = r(T)/r(T_ref); with
+  ``generalized_plane_strain`` (F33 = G33) it is G_xx = rho.  The film strain is
+  eps = 1 - lambda_x.  (A free bilayer would curl instead: the film's membrane stiffness is
+  ~100x the substrate's.)  Under generalised plane strain the film, which has no eigen-stretch,
+  keeps F33 = 1: the out-of-plane mismatch between film and substrate is outside a 2D model.
+* v_x = 0 on the line x = 0 selects the modes symmetric about it (u_y ~ cos kx, crest at x = 0);
+  the antisymmetric partners have the same eigenvalues, so nothing is lost, the eigenvalues are
+  simple and the amplitude is read at nodes.
+
+Critical strain of one cell (width W): the fundamental state is homogeneous in x (flat film,
+uniformly compressed; the substrate stays stress free), so it is solved on the x-invariant
+subspace (v_x = 0, u_y tied along each row of nodes): Newton cannot drift into the mode there
+(the symmetry trap of a perfect periodic cell).  The stability problem is the periodic cell's
+tangent at that state (``FlatPath.stability_tangent``).  Linearised buckling about the flat state
+at s0 gives s0 + mu; repeated once about the flat state at that load it is converged (the
+fundamental state is exactly known on the subspace, so this is the nonlinear critical point, see
+``critical_strain_of_cell``).
+
+Wavelength selection: a cell of width W admits the wavelengths W/n; with one wavelength per cell
+the critical strain eps_c(W) is minimised over W by bounded Brent on log W, bracketed by
++-35 % around the finite-depth analytic wavelength.  A cell of ``geometry.cell_wavelengths``
+wavelengths then shows the same critical strain and wavelength (its lowest mode is read by
+Fourier analysis of the surface deflection): no other wavelength is lower (domain independence).
+
+Post-buckling: the critical mode scaled to A0 = imperfection x h (the paper's A0/h = 2.5e-3) is a
+geometric imperfection of the mesh; the heating path goes to just below the critical load, the
+first step beyond starts from the mode scaled to eq. 3's amplitude (branch switching: a load step
+across the sharp bifurcation of a nearly perfect cell otherwise lands on the unstable flat
+branch), then load control to the final temperature.  The amplitude is half the peak-to-peak
+height of the film surface; eq. 3 is evaluated at the film strain the model produces with the
+model's eps_c.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from functools import lru_cache
+
+import numpy as np
+from scipy.optimize import brentq, minimize_scalar
+from skfem import MeshQuad
+
+from lce_cli.forms.mixed import MixedAssembler
+from lce_cli.model import Constraints, FEProblem, Region
+from lce_cli.scenes.base import (
+    Scene,
+    SceneResult,
+    inverse_bulk_modulus,
+    output_mesh,
+    shear_modulus,
+    thermal_load,
+)
+from lce_cli.scenes import wrinkling_theory as theory
+
+# ----------------------------------------------------------------------------- mesh
+# refinement 1 (chosen on the convergence study in bench/bench_wrinkling.py)
+ELEMENTS_PER_WAVELENGTH = 16
+FILM_ELEMENTS = 1
+SUBSTRATE_ELEMENTS = 10
+FIRST_SUBSTRATE_ELEMENT = 2.0  # height of the substrate element under the film, in film h
+
+
+def divisions(case) -> dict[str, float]:
+    k = case.mesh.refinement
+    return {"x": ELEMENTS_PER_WAVELENGTH * k, "film": FILM_ELEMENTS * k,
+            "substrate": SUBSTRATE_ELEMENTS * k, "first": FIRST_SUBSTRATE_ELEMENT / k}
+
+
+def graded_depth(H: float, first: float, elements: int) -> np.ndarray:
+    """Nodes on [0, H] with the top element of height ``first`` and sizes growing
+    geometrically toward the base (y = 0); uniform if that is already coarse enough."""
+    if elements * first >= H:
+        return np.linspace(0.0, H, elements + 1)
+    growth = brentq(lambda q: first * (q**elements - 1.0) / (q - 1.0) - H, 1.0 + 1e-12, 10.0)
+    sizes = first * growth ** np.arange(elements)  # from the top down
+    tops = H - np.concatenate([[0.0], np.cumsum(sizes)])
+    tops[-1] = 0.0
+    return tops[::-1]
+
+
+def cell_mesh(width: float, wavelengths: int, h: float, H: float, counts: dict) -> MeshQuad:
+    x = np.linspace(0.0, width, int(counts["x"]) * wavelengths + 1)
+    y = np.concatenate([graded_depth(H, counts["first"] * h, int(counts["substrate"])),
+                        H + np.linspace(0.0, h, int(counts["film"]) + 1)[1:]])
+    return MeshQuad.init_tensor(x, y)
+
+
+# ----------------------------------------------------------------------------- problems
+class Geometry:
+    """What every cell of one case shares: film, substrate, load and the stretch lambda_x(s)."""
+
+    def __init__(self, case, load=None, ratio: float | None = None):
+        self.case = case
+        self.load = load or thermal_load(case)
+        self.h = case.film.thickness
+        self.ratio = case.substrate.ratio if ratio is None else ratio
+        self.H = self.ratio * self.h
+        self.kinematics = case.model
+        self.mu_s = shear_modulus(case.lce.E, 0.5)
+        self.stretch_x = lru_cache(maxsize=4096)(self._stretch_x)
+
+    def _stretch_x(self, load_parameter: float) -> float:
+        G = self.load.eigen_stretch_at(load_parameter)
+        return theory.free_in_plane_stretch(G, self.kinematics, self.mu_s)[0]
+
+    def film_strain(self, load_parameter: float) -> float:
+        return theory.film_strain_from_stretch(self.stretch_x(float(load_parameter)))
+
+    def load_parameter_at_strain(self, strain: float) -> float:
+        """s where the film strain reaches ``strain`` (nan if beyond the final temperature)."""
+        f = lambda s: self.film_strain(s) - strain  # noqa: E731
+        if f(1.0) < 0:
+            return math.nan
+        return brentq(f, 0.0, 1.0, xtol=1e-14)
+
+
+def _regions(case, mesh, H):
+    centres = mesh.p[1, mesh.t].mean(axis=0)
+    film = np.flatnonzero(centres > H)
+    substrate = np.flatnonzero(centres <= H)
+    return [Region("substrate", substrate, shear_modulus(case.lce.E, 0.5), 0.0, thermal=True),
+            Region("film", film, shear_modulus(case.film.E, case.film.nu),
+                   inverse_bulk_modulus(case.film.E, case.film.nu), thermal=False)]
+
+
+def _rows(y: np.ndarray, scale: float) -> np.ndarray:
+    return np.round(y / scale * 1e7).astype(np.int64)
+
+
+class Cell:
+    """The periodic cell (``periodic``) and its x-invariant subspace (``flat``) on one mesh.
+
+    ``reference_mesh`` (perfect) supplies the node matching of the ties, so the same
+    constraints serve an imperfect mesh with the same topology."""
+
+    def __init__(self, geometry: Geometry, width: float, wavelengths: int, counts: dict,
+                 mesh=None, flat: bool = True):
+        self.geometry, self.width, self.wavelengths = geometry, width, wavelengths
+        case = geometry.case
+        self.reference_mesh = cell_mesh(width, wavelengths, geometry.h, geometry.H, counts)
+        self.mesh = mesh if mesh is not None else self.reference_mesh
+        kinematics = geometry.kinematics
+        self.assembler = MixedAssembler(self.mesh, kinematics)
+        reference_locs = MixedAssembler(self.reference_mesh, kinematics).basis.doflocs \
+            if mesh is not None else self.assembler.basis.doflocs
+        X, Y = reference_locs
+        n_u = self.assembler.n_u
+        tol = 1e-9 * width
+        left, right = np.flatnonzero(X < tol), np.flatnonzero(X > width - tol)
+        bottom, top = np.flatnonzero(Y < 1e-9 * geometry.H), np.flatnonzero(
+            Y > geometry.H + geometry.h * (1 - 1e-9))
+        rows = _rows(Y, geometry.h)
+        left_of_row = dict(zip(rows[left], left))
+        right_master = np.array([left_of_row[r] for r in rows[right]])
+        self.top = top[np.argsort(X[top])]
+        self.top_x = X[self.top]
+        x_positions = self.assembler.basis.doflocs[0]
+
+        def offset(load_parameter: float) -> np.ndarray:
+            full = np.zeros(n_u)
+            full[0::2] = (geometry.stretch_x(float(load_parameter)) - 1.0) * x_positions
+            return full
+
+        self.offset = offset
+        regions = _regions(case, self.mesh, geometry.H)
+        fixed = np.concatenate([2 * bottom, 2 * bottom + 1, 2 * left])
+        slaves = np.concatenate([2 * right, 2 * right + 1])
+        masters = np.concatenate([2 * right_master, 2 * right_master + 1])
+        self.periodic = FEProblem(self.assembler, regions, geometry.load,
+                                  Constraints(n_u, np.unique(fixed), slaves, masters, offset))
+        self.flat = None
+        self.path = None
+        if flat:
+            self._build_column(counts, rows, X, left)
+            self.path = FlatPath(self)
+
+    def _build_column(self, counts, rows, X, left) -> None:
+        """The x-invariant fundamental state is solved on a one-element-wide periodic column
+        with the cell's rows of nodes and elements (a narrow column admits no wrinkle, so it is
+        regular and its solution is the flat state); it maps row by row onto the cell.  (Tying
+        u_y along rows of the cell itself leaves the x-moments of the P1-disc pressures without
+        an equation: singular.)"""
+        geometry = self.geometry
+        dx = self.width / (int(counts["x"]) * self.wavelengths)
+        y_nodes = np.unique(self.reference_mesh.p[1])
+        column = MeshQuad.init_tensor(np.array([0.0, dx]), y_nodes)
+        assembler = MixedAssembler(column, geometry.kinematics)
+        cx, cy = assembler.basis.doflocs
+        tol = 1e-9 * dx
+        c_left, c_right = np.flatnonzero(cx < tol), np.flatnonzero(cx > dx - tol)
+        c_bottom = np.flatnonzero(cy < 1e-9 * geometry.H)
+        c_rows = _rows(cy, geometry.h)
+        c_left_of_row = dict(zip(c_rows[c_left], c_left))
+        c_mid_of_row = {r: i for r, i, x in zip(c_rows, range(cx.size), cx)
+                        if tol < x < dx - tol}
+        master = np.array([c_left_of_row[r] for r in c_rows[c_right]])
+        n_u = assembler.n_u
+        positions = cx
+
+        def offset(load_parameter: float) -> np.ndarray:
+            full = np.zeros(n_u)
+            full[0::2] = (geometry.stretch_x(float(load_parameter)) - 1.0) * positions
+            return full
+
+        fixed = np.unique(np.concatenate([2 * c_bottom, 2 * c_bottom + 1, 2 * c_left]))
+        slaves = np.concatenate([2 * c_right, 2 * c_right + 1])
+        masters = np.concatenate([2 * master, 2 * master + 1])
+        self.flat = FEProblem(assembler, _regions(geometry.case, column, geometry.H),
+                              geometry.load, Constraints(n_u, fixed, slaves, masters, offset))
+        # cell node -> column node of its row (vertex line or mid line), cell element -> row
+        cell_x_fraction = np.round(X / dx * 2).astype(int) % 2  # 1 on the mid lines
+        self._node_map = np.array([
+            c_mid_of_row[r] if odd else c_left_of_row[r]
+            for r, odd in zip(rows, cell_x_fraction)])
+        cell_centres = self.reference_mesh.p[1, self.reference_mesh.t].mean(axis=0)
+        column_centres = column.p[1, column.t].mean(axis=0)
+        order = np.argsort(column_centres)
+        self._element_map = order[np.clip(np.searchsorted(column_centres[order], cell_centres),
+                                          0, column.nelements - 1)]
+        assert np.allclose(column_centres[self._element_map], cell_centres,
+                           atol=1e-6 * geometry.h)
+
+    def cell_full_state(self, column_state: np.ndarray, load_parameter: float) -> np.ndarray:
+        """The cell's full dof vector of the column's (x-invariant) state."""
+        column_full = self.flat.full_state(column_state, load_parameter)
+        n_u_col = self.flat.assembler.n_u
+        fluctuation = (column_full[:n_u_col] - self.flat.constraints.prescribed(load_parameter))
+        fluctuation = fluctuation.reshape(-1, 2)[self._node_map].ravel()
+        u = fluctuation + self.periodic.constraints.prescribed(load_parameter)
+        per = self.assembler.pressure_per_element
+        p = column_full[n_u_col:].reshape(-1, per)[self._element_map].ravel()
+        return np.concatenate([u, p])
+
+    # ----------------------------------------------------------- measurements
+    def surface_deflection(self, full: np.ndarray) -> np.ndarray:
+        """Current height of the film surface nodes (ordered by X), mean removed."""
+        y = self.mesh_doflocs()[1][self.top] + full[2 * self.top + 1]
+        return y - y.mean()
+
+    def mesh_doflocs(self):
+        return self.assembler.basis.doflocs
+
+    def amplitude(self, full: np.ndarray) -> float:
+        y = self.surface_deflection(full)
+        return 0.5 * float(y.max() - y.min())
+
+    def dominant_wavelength(self, full_u: np.ndarray) -> float:
+        """W / m of the strongest Fourier harmonic m of the surface u_y (uniform nodes)."""
+        w = full_u[2 * self.top + 1][:-1]  # periodic: drop the repeated end node
+        spectrum = np.abs(np.fft.rfft(w - w.mean()))
+        m = int(np.argmax(spectrum[1:]) + 1)
+        return self.width / m
+
+    def expand(self, problem: FEProblem, vector: np.ndarray) -> np.ndarray:
+        """Full displacement vector of a free-unknown vector (no offset: a mode / increment)."""
+        full = np.zeros(problem.assembler.n_u)
+        mapped = np.flatnonzero(problem.mapping[: problem.assembler.n_u] >= 0)
+        full[mapped] = vector[problem.mapping[mapped]]
+        return full
+
+    def reduce_displacement(self, problem: FEProblem, full_u: np.ndarray) -> np.ndarray:
+        """Free unknowns of a full displacement (masters take their own value; zero pressure)."""
+        state = np.zeros(problem.size)
+        mapping = problem.mapping[: problem.assembler.n_u]
+        mapped = np.flatnonzero(mapping >= 0)
+        state[mapping[mapped]] = full_u[mapped]
+        return state
+
+
+class FlatPath:
+    """Fundamental path on the x-invariant column; stability on the periodic cell."""
+
+    def __init__(self, cell: Cell):
+        self.cell = cell
+        flat = cell.flat
+        self.size = flat.size
+        self.residual = flat.residual
+        self.tangent = flat.tangent
+        self.load_derivative = flat.load_derivative
+        self.mass = flat.mass
+
+    def stability_tangent(self, state, load_parameter):
+        return self.cell.periodic.tangent_at_full(
+            self.cell.cell_full_state(state, load_parameter), load_parameter)
+
+    def stability_mass(self):
+        return self.cell.periodic.mass()
+
+    def initial_state(self):
+        return self.cell.flat.initial_state()
+
+
+# ----------------------------------------------------------------------------- stability
+def _newton_options(case) -> dict:
+    a = case.analysis
+    return {"rtol": a.rtol, "atol": a.atol, "max_iterations": a.max_newton_iterations}
+
+
+def buckling_multiplier(path, state: np.ndarray, load_parameter: float,
+                        count: int = 2) -> tuple[float, np.ndarray]:
+    """Smallest positive mu of (K0 + mu K_sigma) v = 0 about a state (what
+    :func:`lce_cli.solver.stability.linear_buckling` solves, with K_sigma from its
+    ``geometric_stiffness``), by ARPACK on K0^-1 (-K_sigma) asking only for the ``count``
+    eigenvalues of largest real part (the largest positive 1/mu): for a cell of a few
+    thousand unknowns this is ~4x cheaper than linear_buckling's eight of largest modulus,
+    whose Ritz-vector extraction dominated the wavenumber search."""
+    import scipy.sparse.linalg as spla
+
+    from lce_cli.solver import linear
+    from lce_cli.solver.stability import geometric_stiffness
+
+    tangent0, k_sigma, _, _ = geometric_stiffness(path, state, load_parameter)
+    solve = linear.factorize(tangent0)
+    size = tangent0.shape[0]
+    operator = spla.LinearOperator((size, size), matvec=lambda v: solve(-(k_sigma @ v)),
+                                   dtype=float)
+    values, vectors = spla.eigs(operator, k=count, which="LR", tol=1e-12,
+                                v0=np.ones(size) / math.sqrt(size))
+    best = int(np.argmax(values.real))
+    if values[best].real <= 0:
+        raise RuntimeError("buckling_multiplier: the prestress does not destabilise the cell")
+    mode = vectors[:, best].real
+    return float(1.0 / values[best].real), mode / np.linalg.norm(mode)
+
+
+def critical_strain_of_cell(cell: Cell, iterations: int = 2, backoff: float = 0.95) -> dict:
+    """Critical load of a perfect cell by linearised buckling about the flat state: first about
+    the reference (s0 = 0), then about the flat state at ``backoff`` x the prediction (below the
+    critical point, where the tangent is regular and the multiplier small and positive), and so
+    on (``iterations`` in all).  The flat state is exact on the column, so the iteration
+    converges to the nonlinear critical point; ``history`` holds the predictions (the change of
+    the last one measures the nonlinearity).  Returns s_critical, strain_critical, the mode
+    (free unknowns of the periodic cell), the flat state at the last linearisation and the
+    history."""
+    from lce_cli.solver.newton import newton
+
+    path = cell.path
+    options = _newton_options(cell.geometry.case)
+    s0, state = 0.0, path.initial_state()
+    history = []
+    for iteration in range(iterations):
+        if iteration:
+            s0 = backoff * history[-1]
+            state = newton(path, state, s0, **options).state
+        multiplier, mode = buckling_multiplier(path, state, s0)
+        history.append(s0 + multiplier)
+    s_critical = history[-1]
+    return {"s_critical": s_critical, "strain_critical": cell.geometry.film_strain(s_critical),
+            "mode": mode, "flat_state": state, "linearised_at": s0,
+            "history": history, "dofs": cell.periodic.size}
+
+
+def search_wavelength(geometry: Geometry, counts: dict, *, guess: float | None = None,
+                      span: float = 0.35, xatol: float = 2e-3, iterations: int = 2) -> dict:
+    """Minimise the critical strain of a one-wavelength cell over its width W (bounded Brent
+    on log W in [guess e^-span, guess e^span]; default guess: the finite-depth no-slip route)."""
+    case = geometry.case
+    if guess is None:
+        guess = theory.finite_depth_critical_strain(geometry.h, geometry.H, case.film.E,
+                                                    case.film.nu, case.lce.E)[1]
+    evaluations = []
+    started = time.perf_counter()
+
+    def eps(log_w):
+        width = guess * math.exp(log_w)
+        result = critical_strain_of_cell(Cell(geometry, width, 1, counts), iterations)
+        evaluations.append((width, result["strain_critical"], result["s_critical"]))
+        return result["strain_critical"]
+
+    best = minimize_scalar(eps, bounds=(-span, span), method="bounded",
+                           options={"xatol": xatol})
+    width = guess * math.exp(best.x)
+    widths = np.array([e[0] for e in evaluations])
+    if abs(best.x) > 0.98 * span:
+        raise RuntimeError(f"wavelength search hit its bracket ({width:.3g} m): widen span")
+    index = int(np.argmin(np.abs(widths - width)))
+    return {"wavelength": width, "strain_critical": float(best.fun),
+            "s_critical": evaluations[index][2], "evaluations": evaluations,
+            "seconds": time.perf_counter() - started, "guess": guess}
+
+
+# ----------------------------------------------------------------------------- the scene
+PAPER = {"wavelength": 40e-6}
+
+
+def build(case) -> Scene:
+    geometry = Geometry(case)
+    counts = divisions(case)
+    width = theory.finite_depth_critical_strain(geometry.h, geometry.H, case.film.E,
+                                                case.film.nu, case.lce.E)[1]
+    n = case.geometry.cell_wavelengths
+    cell = Cell(geometry, n * width, n, counts, flat=False)
+    points, cells, cell_type = output_mesh(cell.mesh)
+    return Scene("wrinkling", cell.periodic, geometry.load, points, cells, cell_type,
+                 info={"geometry": geometry, "counts": counts, "problems": [cell.periodic],
+                       "mesh": {"film_elements": int(counts["film"]),
+                                "substrate_elements": int(counts["substrate"]),
+                                "elements_per_wavelength": int(counts["x"])}})
+
+
+def analytic_values(case, geometry: Geometry) -> dict:
+    """Half-space and finite-depth values, and the paper's printed forms, for this case."""
+    E_f, nu_f, E_s, h = case.film.E, case.film.nu, case.lce.E, geometry.h
+    eps_inf = theory.critical_strain_half_space(E_f, nu_f, E_s)
+    values = {
+        "strain_critical_half_space": eps_inf,
+        "wavelength_half_space": theory.wavelength_half_space(h, E_f, nu_f, E_s),
+        "strain_critical_paper_eq2": theory.paper_eq2_critical_strain(E_f, E_s),
+        "wavelength_paper_eq4": theory.paper_eq4_wavelength(h, E_f, nu_f, E_s),
+    }
+    for interface in theory.INTERFACES:
+        eps, lam = theory.finite_depth_critical_strain(h, geometry.H, E_f, nu_f, E_s, interface)
+        values[f"strain_critical_{interface}"] = eps
+        values[f"wavelength_{interface}"] = lam
+    return values
+
+
+def _reduced_mode(cell: Cell, problem: FEProblem, mode_u: np.ndarray) -> np.ndarray:
+    return cell.reduce_displacement(problem, mode_u)
+
+
+def _follow(case, cell: Cell, problem: FEProblem, s_critical: float, strain_critical: float,
+            mode_u: np.ndarray, callback) -> None:
+    """Heating path on the imperfect cell with branch switching at the critical load."""
+    from lce_cli.solver.continuation import load_control
+    from lce_cli.solver.newton import newton
+
+    geometry = cell.geometry
+    options = _newton_options(case)
+    step = 1.0 / case.temperature.steps
+    common = dict(min_step=case.analysis.min_step, max_step=step, newton_options=options,
+                  keep_states=False)
+    counter = {"step": 0}
+
+    def record(k, s, state, info):
+        callback(counter["step"], s, state, info)
+        counter["step"] += 1
+
+    if not (0.0 < s_critical < 1.0):
+        load_control(problem, problem.initial_state(), 0.0, 1.0, initial_step=step,
+                     callback=record, **common)
+        return
+    s_below = s_critical * (1.0 - 1e-3)
+    below = load_control(problem, problem.initial_state(), 0.0, s_below,
+                         initial_step=min(step, s_below), callback=record, **common)
+    state = below.final_state
+    s_next = min(s_critical + 0.5 * step, 1.0)
+    full = problem.full_state(state, s_below)
+    current = cell.amplitude(full)
+    target = theory.amplitude_eq3(geometry.h, geometry.film_strain(s_next), strain_critical)
+    mode_reduced = _reduced_mode(cell, problem, mode_u)
+    predictor = state + max(target - current, 0.0) * mode_reduced
+    solved = newton(problem, predictor, s_next, **options)
+    record(0, s_next, solved.state, {"iterations": solved.iterations})
+    if s_next < 1.0:
+        load_control(problem, solved.state, s_next, 1.0, initial_step=step,
+                     callback=lambda k, s, x, info: None if k == 0 else record(k, s, x, info),
+                     **common)
+
+
+def analyse(scene: Scene, case, recorder) -> SceneResult:
+    geometry: Geometry = scene.info["geometry"]
+    counts = scene.info["counts"]
+    load = geometry.load
+    h = geometry.h
+    analytic = analytic_values(case, geometry)
+    timing: dict[str, float] = {}
+
+    # --- wavelength selection: eps_c(W) of one-wavelength cells, minimised over W
+    started = time.perf_counter()
+    search = search_wavelength(geometry, counts)
+    timing["wavelength_search"] = time.perf_counter() - started
+    wavelength, strain_critical = search["wavelength"], search["strain_critical"]
+
+    # --- the analysis cell: cell_wavelengths wavelengths (domain independence)
+    n = case.geometry.cell_wavelengths
+    started = time.perf_counter()
+    cell = Cell(geometry, n * wavelength, n, counts)
+    critical = critical_strain_of_cell(cell)
+    timing["analysis_cell_buckling"] = time.perf_counter() - started
+    mode_u = cell.expand(cell.periodic, critical["mode"])
+    wavelength_cell = cell.dominant_wavelength(mode_u)
+    crest = mode_u[2 * cell.top + 1]
+    mode_u /= crest[np.argmax(np.abs(crest))]  # crest of the surface deflection = +1
+    s_critical = critical["s_critical"]
+    vertex_mode = mode_u.reshape(-1, 2)[cell.assembler.basis.nodal_dofs[0]]
+    recorder.writer.write_mode(0, {"displacement": vertex_mode}, {
+        "strain_critical": critical["strain_critical"], "load_parameter": s_critical,
+        "T_onset": load.temperature_at(s_critical) if s_critical <= 1 else math.nan,
+        "wavelength": wavelength_cell, "normalisation": "surface crest u_y = 1"})
+
+    # --- post-buckling on the imperfect cell
+    amplitude0 = case.analysis.imperfection * h
+    imperfect_mesh = MeshQuad(cell.mesh.p + amplitude0 * vertex_mode.T, cell.mesh.t)
+    imperfect = Cell(geometry, n * wavelength, n, counts, mesh=imperfect_mesh, flat=False)
+    problem = imperfect.periodic
+    scene.info["problems"] += [cell.periodic, cell.flat, problem]
+    track: dict = {}
+    eps_c_cell = critical["strain_critical"]
+
+    def callback(step, s, state, info):
+        full = problem.full_state(state, s)
+        eps = geometry.film_strain(s)
+        values = {"film_strain": eps, "stretch_x": geometry.stretch_x(float(s)),
+                  "amplitude": imperfect.amplitude(full),
+                  "amplitude_eq3": theory.amplitude_eq3(h, eps, eps_c_cell)}
+        track.setdefault("rows", []).append((s, values["film_strain"], values["amplitude"]))
+        recorder.record(step, s, state, values, info, problem=problem)
+        track["last"] = (s, full)
+
+    started = time.perf_counter()
+    _follow(case, imperfect, problem, s_critical, eps_c_cell, mode_u, callback)
+    timing["post_buckling"] = time.perf_counter() - started
+    s_last, full_last = track["last"]
+    profile = imperfect.surface_deflection(full_last)
+    recorder.writer.write_array("wavenumber_search", np.array(search["evaluations"]),
+                                {"columns": "width strain_critical load_parameter"})
+
+    T_onset = load.temperature_at(s_critical) if s_critical <= 1 else math.nan
+    quantities = {
+        "strain_critical": strain_critical,
+        "wavelength": wavelength,
+        "T_onset": T_onset,
+        "strain_critical_cell": eps_c_cell,
+        "wavelength_cell": wavelength_cell,
+        "film_strain_final": geometry.film_strain(s_last),
+        "amplitude_final": 0.5 * float(profile.max() - profile.min()),
+        "amplitude_eq3_final": theory.amplitude_eq3(h, geometry.film_strain(s_last), eps_c_cell),
+    }
+    s_ref = geometry.load_parameter_at_strain(analytic["strain_critical_half_space"])
+    reference = {
+        "strain_critical": analytic["strain_critical_half_space"],
+        "strain_critical_cell": analytic["strain_critical_half_space"],
+        "wavelength": analytic["wavelength_half_space"],
+        "wavelength_cell": analytic["wavelength_half_space"],
+        "T_onset": load.temperature_at(s_ref) if math.isfinite(s_ref) else math.nan,
+        "amplitude_final": quantities["amplitude_eq3_final"],
+    }
+    units = {"strain_critical": "1", "wavelength": "m", "T_onset": "degC",
+             "strain_critical_cell": "1", "wavelength_cell": "m", "film_strain_final": "1",
+             "amplitude_final": "m", "amplitude_eq3_final": "m"}
+    extra = {"analytic": analytic, "paper": PAPER, "stage_seconds": timing,
+             "wavenumber_search": {"evaluations": len(search["evaluations"]),
+                                   "seconds": search["seconds"], "guess": search["guess"]},
+             "critical_history": critical["history"], "cell_dofs": critical["dofs"],
+             "substrate_ratio": geometry.ratio, "kinematics": case.model,
+             "imperfection_amplitude": amplitude0, "divisions": counts}
+    return SceneResult(quantities, units, reference, extra)
