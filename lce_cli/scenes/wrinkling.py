@@ -54,6 +54,7 @@ from skfem import MeshQuad
 
 from lce_cli.forms.mixed import MixedAssembler
 from lce_cli.model import Constraints, FEProblem, Region
+from lce_cli.scenes import wrinkling_theory as theory
 from lce_cli.scenes.base import (
     Scene,
     SceneResult,
@@ -62,7 +63,6 @@ from lce_cli.scenes.base import (
     shear_modulus,
     thermal_load,
 )
-from lce_cli.scenes import wrinkling_theory as theory
 
 # ----------------------------------------------------------------------------- mesh
 # refinement 1 (chosen on the convergence study in bench/bench_wrinkling.py)
@@ -162,7 +162,7 @@ class Cell:
         bottom, top = np.flatnonzero(Y < 1e-9 * geometry.H), np.flatnonzero(
             Y > geometry.H + geometry.h * (1 - 1e-9))
         rows = _rows(Y, geometry.h)
-        left_of_row = dict(zip(rows[left], left))
+        left_of_row = dict(zip(rows[left], left, strict=False))
         right_master = np.array([left_of_row[r] for r in rows[right]])
         self.top = top[np.argsort(X[top])]
         self.top_x = X[self.top]
@@ -202,8 +202,8 @@ class Cell:
         c_left, c_right = np.flatnonzero(cx < tol), np.flatnonzero(cx > dx - tol)
         c_bottom = np.flatnonzero(cy < 1e-9 * geometry.H)
         c_rows = _rows(cy, geometry.h)
-        c_left_of_row = dict(zip(c_rows[c_left], c_left))
-        c_mid_of_row = {r: i for r, i, x in zip(c_rows, range(cx.size), cx)
+        c_left_of_row = dict(zip(c_rows[c_left], c_left, strict=False))
+        c_mid_of_row = {r: i for r, i, x in zip(c_rows, range(cx.size), cx, strict=False)
                         if tol < x < dx - tol}
         master = np.array([c_left_of_row[r] for r in c_rows[c_right]])
         n_u = assembler.n_u
@@ -223,7 +223,7 @@ class Cell:
         cell_x_fraction = np.round(X / dx * 2).astype(int) % 2  # 1 on the mid lines
         self._node_map = np.array([
             c_mid_of_row[r] if odd else c_left_of_row[r]
-            for r, odd in zip(rows, cell_x_fraction)])
+            for r, odd in zip(rows, cell_x_fraction, strict=False)])
         cell_centres = self.reference_mesh.p[1, self.reference_mesh.t].mean(axis=0)
         column_centres = column.p[1, column.t].mean(axis=0)
         order = np.argsort(column_centres)

@@ -28,10 +28,12 @@ u_y = w (f(H) = -w/k) and either
 
 The pressure follows from x-equilibrium, p = -(mu/k)(f''' - k^2 f') cos kx, and the surface
 normal stress sigma_yy = (mu/k)(f''' - 3 k^2 f') cos kx = K_s(k) w cos kx (the traction
-that holds the surface at w; the film feels -K_s w) defines the substrate's stiffness K_s (2 mu k for a half space with either condition: the two decouple at
-nu = 1/2).  The film is a plate under the membrane force N = Ebar_f h eps:
+that holds the surface at w; the film feels -K_s w) defines the substrate's stiffness K_s
+(2 mu k for a half space with either condition: the two decouple at nu = 1/2).  The film
+is a plate under the membrane force N = Ebar_f h eps:
 
-    D k^4 - N k^2 + K_s(k) = 0,  D = Ebar_f h^3 / 12  ->  eps(k) = (h k)^2 / 12 + K_s / (Ebar_f h k^2),
+    D k^4 - N k^2 + K_s(k) = 0,  D = Ebar_f h^3 / 12
+    ->  eps(k) = (h k)^2 / 12 + K_s / (Ebar_f h k^2),
 
 minimised over k.  Everything is divided by cosh(kH) so large kH neither overflows nor loses
 the ratio (H -> infinity reproduces the half-space result).
