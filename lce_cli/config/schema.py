@@ -184,6 +184,11 @@ class Substrate(Section):
     """The LCE substrate under the wrinkling film."""
 
     ratio: float = Field(100.0, gt=0, description="substrate thickness over film thickness, H/h")
+    ratio_study: list[Annotated[float, Field(gt=0)]] = Field(
+        default_factory=list,
+        description="extra H/h values whose critical strain is computed too (paper Fig. 5a;"
+        " about 3 s each), e.g. [20, 40, 60, 80]",
+    )
 
 
 class Contact(Section):

@@ -49,7 +49,7 @@ import time
 from functools import lru_cache
 
 import numpy as np
-from scipy.optimize import brentq, minimize_scalar
+from scipy.optimize import brentq
 from skfem import MeshQuad
 
 from lce_cli.forms.mixed import MixedAssembler
@@ -362,32 +362,70 @@ def critical_strain_of_cell(cell: Cell, iterations: int = 2, backoff: float = 0.
             "history": history, "dofs": cell.periodic.size}
 
 
+def _parabola(points):
+    """Vertex (x, f) of the parabola through three (x, f) points (None if not convex)."""
+    (x0, f0), (x1, f1), (x2, f2) = points
+    d01, d12 = (f1 - f0) / (x1 - x0), (f2 - f1) / (x2 - x1)
+    curvature = (d12 - d01) / (x2 - x0)
+    if curvature <= 0:
+        return None
+    slope = d01 - curvature * (x0 + x1)  # f = c + slope x + curvature x^2
+    x = -slope / (2 * curvature)
+    return x, f1 + slope * (x - x1) + curvature * (x * x - x1 * x1)
+
+
 def search_wavelength(geometry: Geometry, counts: dict, *, guess: float | None = None,
-                      span: float = 0.35, xatol: float = 2e-3, iterations: int = 2) -> dict:
-    """Minimise the critical strain of a one-wavelength cell over its width W (bounded Brent
-    on log W in [guess e^-span, guess e^span]; default guess: the finite-depth no-slip route)."""
+                      spacing: float = 0.08, xatol: float = 2e-3, max_evaluations: int = 12,
+                      iterations: int = 2) -> dict:
+    """Minimise the critical strain eps_c(W) of a one-wavelength cell over its width W.
+
+    Successive parabolic interpolation in log W: three cells at guess x e^(-spacing, 0,
+    +spacing) (guess: the finite-depth no-slip route), the vertex of their parabola, then the
+    parabola through the best point and its two neighbours, until the vertex moves less than
+    ``xatol`` (in log W).  eps_c is smooth and nearly quadratic in log W near its minimum
+    (eps/eps_c = 1 + x^2 + x^3/3 + ... for the half space), so this takes 4-5 evaluations
+    where bounded Brent took 8; a vertex outside the points shifts the bracket instead (no
+    extrapolation beyond 2 spacings).  Returns the width, the minimum critical strain (from
+    an evaluated cell, never an interpolated value) and every evaluation."""
     case = geometry.case
     if guess is None:
         guess = theory.finite_depth_critical_strain(geometry.h, geometry.H, case.film.E,
                                                     case.film.nu, case.lce.E)[1]
-    evaluations = []
     started = time.perf_counter()
+    evaluated: dict[float, tuple[float, float]] = {}
 
-    def eps(log_w):
-        width = guess * math.exp(log_w)
-        result = critical_strain_of_cell(Cell(geometry, width, 1, counts), iterations)
-        evaluations.append((width, result["strain_critical"], result["s_critical"]))
-        return result["strain_critical"]
+    def eps(x: float) -> float:
+        if x not in evaluated:
+            result = critical_strain_of_cell(Cell(geometry, guess * math.exp(x), 1, counts),
+                                             iterations)
+            evaluated[x] = (result["strain_critical"], result["s_critical"])
+        return evaluated[x][0]
 
-    best = minimize_scalar(eps, bounds=(-span, span), method="bounded",
-                           options={"xatol": xatol})
-    width = guess * math.exp(best.x)
-    widths = np.array([e[0] for e in evaluations])
-    if abs(best.x) > 0.98 * span:
-        raise RuntimeError(f"wavelength search hit its bracket ({width:.3g} m): widen span")
-    index = int(np.argmin(np.abs(widths - width)))
-    return {"wavelength": width, "strain_critical": float(best.fun),
-            "s_critical": evaluations[index][2], "evaluations": evaluations,
+    for x in (-spacing, 0.0, spacing):
+        eps(x)
+    previous = math.inf
+    while len(evaluated) < max_evaluations:
+        xs = sorted(evaluated)
+        best = min(xs, key=lambda x: evaluated[x][0])
+        i = xs.index(best)
+        if i == 0 or i == len(xs) - 1:  # minimum at an end: step outward
+            eps(best + (-spacing if i == 0 else spacing) * 2)
+            continue
+        vertex = _parabola([(x, evaluated[x][0]) for x in xs[i - 1:i + 2]])
+        if vertex is None:
+            raise RuntimeError("wavelength search: eps_c(W) is not convex near its minimum")
+        x_new = min(max(vertex[0], xs[i - 1]), xs[i + 1])
+        converged = abs(x_new - previous) < xatol or min(abs(x_new - x) for x in xs) < xatol
+        previous = x_new
+        eps(x_new)
+        if converged:
+            break
+    else:
+        raise RuntimeError(f"wavelength search did not converge in {max_evaluations} cells")
+    best = min(evaluated, key=lambda x: evaluated[x][0])
+    rows = sorted((guess * math.exp(x), *evaluated[x]) for x in evaluated)
+    return {"wavelength": guess * math.exp(best), "strain_critical": evaluated[best][0],
+            "s_critical": evaluated[best][1], "evaluations": rows,
             "seconds": time.perf_counter() - started, "guess": guess}
 
 
@@ -420,11 +458,28 @@ def analytic_values(case, geometry: Geometry) -> dict:
         "strain_critical_paper_eq2": theory.paper_eq2_critical_strain(E_f, E_s),
         "wavelength_paper_eq4": theory.paper_eq4_wavelength(h, E_f, nu_f, E_s),
     }
-    for interface in theory.INTERFACES:
+    for interface in theory.ROUTES:
         eps, lam = theory.finite_depth_critical_strain(h, geometry.H, E_f, nu_f, E_s, interface)
         values[f"strain_critical_{interface}"] = eps
         values[f"wavelength_{interface}"] = lam
     return values
+
+
+RATIO_COLUMNS = ("ratio", "strain_critical", "wavelength", "strain_critical_no_slip",
+                 "strain_critical_shear_free", "strain_critical_bonded",
+                 "strain_critical_half_space")
+
+
+def ratio_row(case, geometry: Geometry, search: dict | None = None,
+              counts: dict | None = None) -> list[float]:
+    """One row of the H/h study: FE critical strain and wavelength (wavelength search) and
+    the analytic routes at the same H/h (``RATIO_COLUMNS``)."""
+    if search is None:
+        search = search_wavelength(geometry, counts or divisions(case))
+    analytic = analytic_values(case, geometry)
+    return [geometry.ratio, search["strain_critical"], search["wavelength"],
+            analytic["strain_critical_no_slip"], analytic["strain_critical_shear_free"],
+            analytic["strain_critical_bonded"], analytic["strain_critical_half_space"]]
 
 
 def _reduced_mode(cell: Cell, problem: FEProblem, mode_u: np.ndarray) -> np.ndarray:
@@ -483,6 +538,17 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     search = search_wavelength(geometry, counts)
     timing["wavelength_search"] = time.perf_counter() - started
     wavelength, strain_critical = search["wavelength"], search["strain_critical"]
+
+    # --- the critical strain over H/h (paper Fig. 5a): this run and substrate.ratio_study
+    started = time.perf_counter()
+    study = [ratio_row(case, geometry, search)]
+    for ratio in case.substrate.ratio_study:
+        if ratio != geometry.ratio:
+            study.append(ratio_row(case, Geometry(case, load, ratio), counts=counts))
+    study.sort()
+    recorder.writer.write_array("ratio_study", np.array(study), {"columns": " ".join(
+        RATIO_COLUMNS)})
+    timing["ratio_study"] = time.perf_counter() - started
 
     # --- the analysis cell: cell_wavelengths wavelengths (domain independence)
     n = case.geometry.cell_wavelengths

@@ -53,6 +53,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar, root
 
 INTERFACES = ("no_slip", "shear_free")
+ROUTES = INTERFACES + ("bonded",)
 
 
 # ----------------------------------------------------------------------------- half space
@@ -100,30 +101,66 @@ def film_modulus_from_wavelength(wavelength: float, h: float, nu_f: float, E_s: 
 
 
 # ----------------------------------------------------------------------------- finite depth
-def substrate_stiffness(k: float, H: float, mu: float, interface: str = "no_slip") -> float:
-    """K_s(k): surface normal stiffness (per unit area, per unit deflection) of an
-    incompressible layer of depth H on a rigid base (module docstring)."""
-    if interface not in INTERFACES:
-        raise ValueError(f"interface must be one of {INTERFACES}, got {interface!r}")
+def substrate_response(k: float, H: float, mu: float) -> np.ndarray:
+    """2x2 surface response of the incompressible layer on a rigid base: the traction
+    amplitudes (S_yy, S_xy) [sigma_yy = S_yy cos kx, sigma_xy = S_xy sin kx] for the surface
+    displacement amplitudes (w, U) [u_y = w cos kx, u_x = U sin kx] (module docstring)."""
     e = H
-    t = math.tanh(k * e)  # sinh/cosh at the surface; cosh divided out
-    # g1 = e cosh - sinh/k, g2 = e sinh (and derivatives), all divided by cosh(k e)
+    t = math.tanh(k * e)  # sinh/cosh at the surface; everything is divided by cosh(k e)
+    # f = B g1 + D g2, g1 = eta cosh - sinh/k, g2 = eta sinh, and derivatives at eta = H
     g1 = [e - t / k, k * e * t, k * t + k**2 * e, 2 * k**2 + k**3 * e * t]
     g2 = [e * t, t + k * e, 2 * k + k**2 * e * t, 3 * k**2 * t + k**3 * e]
-    if interface == "shear_free":
-        second = [g1[2] + k**2 * g1[0], g2[2] + k**2 * g2[0]]
+    matrix = np.array([[g1[0], g2[0]], [g1[1], g2[1]]])  # f(H) = -w/k, f'(H) = U
+    response = np.empty((2, 2))
+    for column, rhs in enumerate(([-1.0 / k, 0.0], [0.0, 1.0])):
+        B, D = np.linalg.solve(matrix, rhs)
+        f = [B * g1[i] + D * g2[i] for i in range(4)]
+        response[0, column] = mu / k * (f[3] - 3 * k**2 * f[1])
+        response[1, column] = mu * (f[2] + k**2 * f[0])
+    return response
+
+
+def substrate_stiffness(k: float, H: float, mu: float, interface: str = "no_slip") -> float:
+    """K_s(k): surface normal stiffness (per unit area, per unit deflection) of an
+    incompressible layer of depth H on a rigid base with a no-slip (u_x = 0) or a
+    shear-free surface (module docstring)."""
+    if interface not in INTERFACES:
+        raise ValueError(f"interface must be one of {INTERFACES}, got {interface!r}")
+    a = substrate_response(k, H, mu)
+    if interface == "no_slip":
+        return float(a[0, 0])
+    return float(a[0, 0] - a[0, 1] * a[1, 0] / a[1, 1])
+
+
+def bonded_plate_strain(k: float, h: float, H: float, E_f: float, nu_f: float,
+                        mu_s: float) -> float:
+    """eps(k) of a Kirchhoff plate bonded by its lower face to the layer: the face moves by
+    u_m + (h/2) w_x (u_m the mid-plane displacement, resisted by the membrane stiffness
+    Ebar_f h), and the interface shear acts on the plate with the lever arm h/2:
+
+        Ebar_f h k^2 U_m = -S_xy,     (D k^4 - N k^2) w = -S_yy + (h/2) k S_xy,
+
+    with (S_yy, S_xy) = response (w, U_m - (h/2) k w).  The no-slip route is its limit of an
+    inextensible plate of vanishing lever arm (at fixed bending stiffness)."""
+    Ebar_f = plane_strain_modulus(E_f, nu_f)
+    if math.isfinite(H):
+        a = substrate_response(k, H, mu_s)
     else:
-        second = [g1[1], g2[1]]
-    matrix = np.array([[g1[0], g2[0]], second])
-    B, D = np.linalg.solve(matrix, [-1.0 / k, 0.0])  # unit deflection w = 1 (scaled by cosh)
-    f1, f3 = B * g1[1] + D * g2[1], B * g1[3] + D * g2[3]
-    sigma_yy = mu / k * (f3 - 3 * k**2 * f1)
-    return float(sigma_yy)
+        a = np.diag([2 * mu_s * k, 2 * mu_s * k])
+    offset = 0.5 * h * k
+    U_m = -(a[1, 0] - a[1, 1] * offset) / (Ebar_f * h * k**2 + a[1, 1])
+    U = U_m - offset
+    S_yy, S_xy = a[0, 0] + a[0, 1] * U, a[1, 0] + a[1, 1] * U
+    N = (Ebar_f * h**3 / 12.0 * k**4 + S_yy - offset * S_xy) / k**2
+    return N / (Ebar_f * h)
 
 
 def critical_strain_at_wavenumber(k: float, h: float, H: float, E_f: float, nu_f: float,
                                   mu_s: float, interface: str = "no_slip") -> float:
-    """eps(k) = (h k)^2 / 12 + K_s(k) / (Ebar_f h k^2); H = inf is the half space."""
+    """eps(k) = (h k)^2 / 12 + K_s(k) / (Ebar_f h k^2) (``no_slip``, ``shear_free``; H = inf is
+    the half space), or the bonded plate (``bonded``, :func:`bonded_plate_strain`)."""
+    if interface == "bonded":
+        return bonded_plate_strain(k, h, H, E_f, nu_f, mu_s)
     Ebar_f = plane_strain_modulus(E_f, nu_f)
     K_s = 2.0 * mu_s * k if math.isinf(H) else substrate_stiffness(k, H, mu_s, interface)
     return (h * k) ** 2 / 12.0 + K_s / (Ebar_f * h * k**2)
@@ -132,7 +169,10 @@ def critical_strain_at_wavenumber(k: float, h: float, H: float, E_f: float, nu_f
 def finite_depth_critical_strain(h: float, H: float, E_f: float, nu_f: float, E_s: float,
                                  interface: str = "no_slip") -> tuple[float, float]:
     """(eps_c, lambda_c) of a plate on an incompressible layer of depth H on a rigid base,
-    minimised over the wavenumber (bounded Brent on log k around the half-space value)."""
+    minimised over the wavenumber (bounded Brent on log k around the half-space value);
+    ``interface``: no_slip, shear_free or bonded."""
+    if interface not in ROUTES:
+        raise ValueError(f"interface must be one of {ROUTES}, got {interface!r}")
     mu_s = E_s / 3.0
     k0 = 2.0 * math.pi / wavelength_half_space(h, E_f, nu_f, E_s, 0.5)
 
