@@ -21,6 +21,7 @@ from lce_cli.cli.errors import USER_ERROR
 from lce_cli.cli.init import init_command
 from lce_cli.cli.plot import plot_command
 from lce_cli.cli.run import run_command
+from lce_cli.cli.sweep import sweep_command
 
 LOG_LEVELS = ("debug", "info", "warning", "error")
 
@@ -74,6 +75,7 @@ lce.add_command(init_command)
 lce.add_command(check_command)
 lce.add_command(run_command)
 lce.add_command(plot_command)
+lce.add_command(sweep_command)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
