@@ -35,6 +35,7 @@ from __future__ import annotations
 import copy
 import logging
 import os
+import time
 import warnings
 import weakref
 from collections.abc import Callable
@@ -48,7 +49,7 @@ from .errors import LinearSolverError
 logger = logging.getLogger(__name__)
 
 ENV_VARIABLE = "LCE_LINEAR_SOLVER"
-_BACKENDS = ("pardiso", "scipy")
+_BACKENDS = ("pardiso", "scipy", "auto")
 # On the equilibrated matrix: a pivot below _PIVOT_RATIO x the largest triggers a condition
 # estimate, and a condition number above _CONDITION_LIMIT (~ 1/(45 eps)) means "singular to
 # working precision": solutions would carry no correct digit in the near-null direction.
@@ -73,11 +74,20 @@ def pardiso_available() -> bool:
     return _PARDISO_AVAILABLE
 
 
-def solver_name(backend: str | None = None) -> str:
+# Below this many unknowns SuperLU wins (measured on the microvalve tangents, bench/): its
+# factorization is within 2x of PARDISO's up to ~10k unknowns and every solve is 5-30x faster
+# (PARDISO's solve phase costs 2-80 ms whatever the size, and the shift-invert eigen-solves and
+# Newton iterations make many of them); at 27k unknowns PARDISO factorizes 2x faster.
+PARDISO_MIN_SIZE = 20_000
+STATS = {"factorizations": 0, "factor_seconds": 0.0, "solves": 0, "solve_seconds": 0.0}
+
+
+def solver_name(backend: str | None = None, size: int | None = None) -> str:
     """Name of the backend :func:`factorize` will use: ``"pardiso"`` or ``"scipy"``.
 
-    Resolution order: the ``backend`` argument, then ``$LCE_LINEAR_SOLVER``, then pardiso if
-    importable else scipy.
+    Resolution order: the ``backend`` argument, then ``$LCE_LINEAR_SOLVER``, then ``auto``:
+    pardiso if importable and the matrix has at least ``PARDISO_MIN_SIZE`` unknowns (or its
+    size is not given), else scipy.
     """
     requested = backend if backend is not None else os.environ.get(ENV_VARIABLE, "").strip()
     requested = requested.lower() if requested else ""
@@ -89,7 +99,10 @@ def solver_name(backend: str | None = None) -> str:
             )
         if requested == "pardiso" and not _PARDISO_AVAILABLE:
             raise LinearSolverError("pardiso requested but pypardiso/MKL is not importable")
-        return requested
+        if requested != "auto":
+            return requested
+    if size is not None and size < PARDISO_MIN_SIZE:
+        return "scipy"
     return "pardiso" if _PARDISO_AVAILABLE else "scipy"
 
 
@@ -145,6 +158,7 @@ def _wrap(scaled_solve: Callable[[np.ndarray], np.ndarray], row_scale: np.ndarra
     """Turn a solve with ``diag(r) A diag(c)`` into a solve with ``A``; check finiteness."""
 
     def solve(rhs: np.ndarray) -> np.ndarray:
+        start = time.perf_counter()
         rhs = np.asarray(rhs, dtype=np.float64)
         if rhs.shape[0] != row_scale.size:
             raise ValueError(f"rhs has {rhs.shape[0]} rows, matrix has {row_scale.size}")
@@ -154,6 +168,8 @@ def _wrap(scaled_solve: Callable[[np.ndarray], np.ndarray], row_scale: np.ndarra
             x = col_scale[:, None] * scaled_solve(row_scale[:, None] * rhs)
         if not np.all(np.isfinite(x)):
             raise LinearSolverError("linear solve produced non-finite values (singular matrix?)")
+        STATS["solves"] += 1
+        STATS["solve_seconds"] += time.perf_counter() - start
         return x
 
     solve.backend = backend  # type: ignore[attr-defined]
@@ -252,15 +268,19 @@ def factorize(matrix, backend: str | None = None) -> Solve:
     Raises :class:`LinearSolverError` if the matrix is singular (to working precision) or the
     factorization fails.
     """
+    start = time.perf_counter()
     csr = _as_square_csr(matrix)
-    name = solver_name(backend)
+    name = solver_name(backend, csr.shape[0])
     scaled, row_scale, col_scale = _equilibrate(csr)
     if name == "pardiso":
         scaled_solve = _factorize_pardiso(scaled)
     else:
-        if backend is None and not os.environ.get(ENV_VARIABLE):
+        if (backend is None and not os.environ.get(ENV_VARIABLE) and not _PARDISO_AVAILABLE
+                and csr.shape[0] >= PARDISO_MIN_SIZE):
             _warn_fallback_once()
         scaled_solve = _factorize_scipy(scaled)
+    STATS["factorizations"] += 1
+    STATS["factor_seconds"] += time.perf_counter() - start
     solve = _wrap(scaled_solve, row_scale, col_scale, name)
     solve._keep = scaled_solve  # type: ignore[attr-defined]  # tie the factorization's lifetime
     return solve

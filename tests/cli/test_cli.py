@@ -77,8 +77,10 @@ def test_log_level_is_accepted_and_checked(runner, tmp_path):
     assert_user_error(invoke(runner, "--log-level", "loud", "check", case), "--log-level")
 
 
-def test_sweep_is_not_registered_yet(runner):
-    assert_user_error(invoke(runner, "sweep"), "No such command 'sweep'")
+def test_sweep_without_parameters_is_a_usage_error(runner):
+    result = invoke(runner, "sweep")
+    assert result.exit_code == 2
+    assert "Traceback" not in result.output
 
 
 @pytest.mark.parametrize("scene", SCENES)

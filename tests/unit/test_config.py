@@ -179,7 +179,7 @@ def test_missing_scene():
 @pytest.mark.parametrize(
     ("scene", "model", "allowed"),
     [
-        ("microvalve", "plane_strain", "3d, plane_stress"),
+        ("microvalve", "plane_strain", "3d, plane_stress, generalized_plane_strain"),
         ("wrinkling", "3d", "plane_strain, generalized_plane_strain"),
         ("bilayer", "plane_stress", "3d"),
         ("cuboid", "generalized_plane_strain", "3d, plane_strain, plane_stress"),
