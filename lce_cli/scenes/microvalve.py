@@ -461,13 +461,22 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     strain_critical = (load.eigen_strain_across(fine["s_critical"])
                        if fine["mode"] is not None else math.inf)
     free_curve: list[tuple[float, float]] = []
+    touch: dict = {"last": None, "bracket": None}
     if sides:
         free = _problem(case, imperfect, "full", load)
         scene.info["problems"].append(free)
+        free_walls = _walls(case, free, sides, full_mesh)  # measure only: not in the problem
+
+        def free_clearance(full, s):
+            return min(float(w.gap(full[: free.assembler.n_u], s).min()) for w in free_walls)
 
         def free_callback(step, s, state, info):
             full = free.full_state(state, s)
             free_curve.append((load.temperature_at(s), midspan_deflection(case, free, full)))
+            point = (s, state.copy(), free_clearance(full, s))
+            if touch["bracket"] is None and point[2] < 0 and touch["last"] is not None:
+                touch["bracket"] = (touch["last"], point)
+            touch["last"] = point
 
         _follow_buckled(case, free, free_callback, fine, mode_u, strain_critical)
         recorder.writer.write_array("free_path/temperature", np.array([c[0] for c in free_curve]))
@@ -479,7 +488,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     walls = _walls(case, problem, sides, full_mesh)
     problem.extra_terms.extend(walls)
     scene.info["problems"].append(problem)
-    track = {"peak_von_mises": 0.0, "min_axial_stress": 0.0, "last": None, "first_contact": None}
+    track = {"peak_von_mises": 0.0, "min_axial_stress": 0.0}
 
     def clearance(full, s):
         return min((float(w.gap(full[: problem.assembler.n_u], s).min()) for w in walls),
@@ -511,13 +520,10 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
                 coords, pressure = w.pressure_profile(full, s)
                 if pressure.max() > 0:
                     recorder.writer.write_array(
-                        f"contact_pressure/step_{recorder.steps}",
+                        f"contact_pressure/step_{recorder.steps}_{w.side}",
                         np.column_stack([coords, pressure]),
                         {"temperature": T, "side": w.side, "columns": "X Y [Z] pressure",
                          "contact_length": values["contact_length"]})
-            if track["first_contact"] is None:
-                track["first_contact"] = (track["last"], (s, state.copy()))
-        track["last"] = (s, state.copy())
         recorder.record(step, s, state, values, info, problem=problem)
         track["values"] = values
 
@@ -535,12 +541,12 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     )
     if free_curve:
         quantities["max_deflection_free"] = free_curve[-1][1]
+    # first contact: where the wall-free path's clearance reaches zero (identical to the
+    # contact path until it touches, and smooth there, unlike the penalised clearance)
     quantities["T_first_contact"] = math.nan
-    if track["first_contact"] is not None and track["first_contact"][0] is not None:
-        (s_a, x_a), (s_b, x_b) = track["first_contact"]
+    if touch["bracket"] is not None:
         quantities["T_first_contact"] = _refine_contact(
-            problem, walls, clearance, (s_a, x_a), (s_b, x_b), load, newton,
-            _newton_options(case))
+            free, free_clearance, *touch["bracket"], load, newton, _newton_options(case))
     if sides and quantities["max_penetration"] > 0.02 * case.contact.gap:
         import warnings
 
@@ -562,7 +568,6 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
             reference["T_first_contact"] = load.temperature_at(s_touch)
         except ValueError:
             pass
-        reference["max_deflection"] = case.analysis.branch * case.contact.gap
     extra = {"paper": PAPER, "stability_cost": stability_cost,
              "mesh_divisions": divisions(case), "coarse_divisions": coarse_counts,
              "imperfection_amplitude": amplitude, "walls": sides,
@@ -584,27 +589,21 @@ def _contact_length(case, walls, full, s) -> float:
     return 2.0 * measure / (case.geometry.height / 2)
 
 
-def _refine_contact(problem, walls, clearance, point_a, point_b, load, newton, options,
-                    iterations: int = 6) -> float:
-    """First contact: the load where the clearance reaches zero, by secant steps between the
-    last step without and the first with contact (the clearance is smooth before touching)."""
-    (s_a, x_a), (s_b, x_b) = point_a, point_b
-    c_a = clearance(problem.full_state(x_a, s_a), s_a)
-    c_b = clearance(problem.full_state(x_b, s_b), s_b)
+def _refine_contact(problem, clearance, point_a, point_b, load, newton, options,
+                    iterations: int = 8) -> float:
+    """The load where the clearance reaches zero, by Illinois steps between a point before and
+    a point after it (each a Newton solve of the wall-free problem: clearance is smooth)."""
+    (s_a, x_a, c_a), (s_b, x_b, c_b) = point_a, point_b
     for _ in range(iterations):
-        if c_a == c_b:
-            break
         s_new = s_b - c_b * (s_b - s_a) / (c_b - c_a)
-        if not (min(s_a, s_b) < s_new < max(s_a, s_b)):
-            break
         guess = x_a + (s_new - s_a) / (s_b - s_a) * (x_b - x_a)
         x_new = newton(problem, guess, s_new, **options).state
         c_new = clearance(problem.full_state(x_new, s_new), s_new)
+        if abs(c_new) < 1e-9 * max(abs(c_a), abs(c_b)):
+            return load.temperature_at(s_new)
         if c_new > 0:
             s_a, x_a, c_a = s_new, x_new, c_new
+            c_b *= 0.5  # Illinois: keep the bracket shrinking from both sides
         else:
             s_b, x_b, c_b = s_new, x_new, c_new
-        if abs(c_new) < 1e-6 * abs(c_a - c_b) + 1e-12:
-            break
-    s_touch = s_a - c_a * (s_b - s_a) / (c_b - c_a) if c_b != c_a else s_b
-    return load.temperature_at(s_touch)
+    return load.temperature_at(s_b - c_b * (s_b - s_a) / (c_b - c_a))

@@ -70,17 +70,16 @@ def _normalize_modes(vectors: np.ndarray, mass) -> np.ndarray:
 
 
 def _default_shift(stiffness: sp.spmatrix, mass: sp.spmatrix) -> float:
-    """A negative shift of the order of the stiffness-to-mass ratio of the M-carrying dofs.
-
-    Only a starting point: :func:`lowest_eigenpairs` lowers the shift if it finds eigenvalues
-    below it.
+    """Zero: shift-invert then finds the eigenvalues nearest zero, which are the ones that
+    decide stability.  (A shift scaled by the stiffness-to-mass ratio of the dofs sits far
+    below the soft modes when a stiff film shares the model with a soft substrate, and ARPACK
+    then returned wrong values: measured on the wrinkling cell, 7.4e15 for 2.64e15.)  If some
+    eigenvalues are negative, :func:`lowest_eigenpairs` lowers the shift below them and
+    repeats; if K itself is singular the factorization fails and the shift is nudged down.
     """
-    mass_diagonal = np.abs(mass.diagonal())
-    carrying = mass_diagonal > 0
-    if not np.any(carrying):
+    if not np.any(np.abs(mass.diagonal()) > 0):
         raise SolverError("mass matrix is zero: no stability metric")
-    ratio = np.abs(stiffness.diagonal()[carrying]).sum() / mass_diagonal[carrying].sum()
-    return -1e-2 * (ratio if ratio > 0 else 1.0)
+    return 0.0
 
 
 def _dense_pencil(stiffness, mass, count: int) -> tuple[np.ndarray, np.ndarray]:
@@ -130,7 +129,9 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
         try:
             solve = linear.factorize(stiffness - sigma * mass)
         except LinearSolverError:
-            sigma -= 1e-6 * max(abs(sigma), 1e-12)  # the shift hit an eigenvalue
+            # the shift hit an eigenvalue: nudge it down (relative to the matrix scale at 0)
+            scale = abs(stiffness.diagonal()).max() / max(abs(mass.diagonal()).max(), 1e-300)
+            sigma -= 1e-8 * max(abs(sigma), scale)
             continue
         operator = spla.LinearOperator((size, size), matvec=solve, dtype=float)
         values, vectors = spla.eigsh(stiffness, k=count, M=mass, sigma=sigma, which="LM",
