@@ -1,0 +1,166 @@
+"""A thin stiff film as a membrane on boundary facets of the solid (Saint-Venant-Kirchhoff).
+
+Why a membrane: the bilayer's polystyrene film is 986 nm on a 0.36 mm plate.  Its bending
+stiffness E_f h^3 / 12 is ~1e-4 of the plate's about the film, but its membrane stiffness
+E_f h is ~37x the plate's, so the film enters through its membrane energy only, on the plate's
+top face: no elements 360x thinner than the plate, no conditioning trouble, and the same dofs.
+
+Weak form (derived once).  On a reference facet set Gamma_0 lying in a coordinate plane (the
+normal along axis ``normal_axis``; alpha, beta = the two in-plane axes), the film's surface
+deformation gradient is the 3x2 matrix F_s = dx/dX_alpha = I_{i alpha} + u_i,alpha (tangential
+derivatives of the solid's displacement, continuous across the Q2 elements), its Green strain
+E = (F_s^T F_s - I)/2 (2x2) and its energy per reference area (plane stress)
+
+    w(E) = h [ Lambda_f/2 (tr E)^2 + mu_f E:E ],   Lambda_f = E_f nu_f / (1 - nu_f^2),
+                                                    mu_f = E_f / (2 (1 + nu_f)),
+
+so that S = dw/dE = h (Lambda_f tr E I + 2 mu_f E) is the membrane force (second Piola, N/m).
+Exact for large rotations; the film's strains are small (~eps*/37, below 0.5 %), where the
+Saint-Venant-Kirchhoff law and the resolved film's compressible neo-Hookean coincide.  Then
+
+    R_ai  = int_Gamma0 F_s,i alpha S_alpha beta N_a,beta dA,
+    K_ai,bk = int_Gamma0 [ N_a,alpha S_alpha beta N_b,beta delta_ik
+                           + B_a,i^T D B_b,k ] dA,
+
+with B (Voigt E11, E22, 2E12) of a unit variation of node a, component i:
+B = (F_i1 N_a,1, F_i2 N_a,2, F_i1 N_a,2 + F_i2 N_a,1), and D = h [[Lambda+2mu, Lambda, 0],
+[Lambda, Lambda+2mu, 0], [0, 0, mu]].  The membrane sits on the reference facets (the top face
+of the plate), i.e. h/2 below the film's mid-plane: a relative offset h / (2 t_s) ~ 1e-3 of
+the lever arm, negligible.  Integrated with the facet rule of ``intorder`` (4: exact for the
+Q2 stiffness of an undeformed flat facet).  Vectorised over facets and points; only the
+nodes of each facet (9 of the 27 of a Q2 hex) carry tangential derivatives.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from skfem import CellBasis, FacetBasis
+
+
+class MembraneFilm:
+    """Film term for :class:`lce_cli.model.FEProblem` ``extra_terms`` (residual, tangent).
+
+    Parameters
+    ----------
+    basis: the assembler's scalar Q2 ``CellBasis`` (dof = dim * node + component).
+    facets: boundary facet indices (all in one coordinate plane) or a predicate for
+        ``mesh.facets_satisfying(..., boundaries_only=True)``.
+    thickness, youngs_modulus, poisson_ratio: the film (m, Pa, -).
+    normal_axis: the reference normal of the facets (2: a top face z = const).
+    """
+
+    def __init__(self, basis: CellBasis, facets, thickness: float, youngs_modulus: float,
+                 poisson_ratio: float, normal_axis: int = 2, intorder: int = 4):
+        mesh = basis.mesh
+        self.dim = mesh.dim()
+        if self.dim != 3:
+            raise ValueError("the membrane film is a 3D term (facets of a hex mesh)")
+        if callable(facets):
+            facets = mesh.facets_satisfying(facets, boundaries_only=True)
+        self.facets = np.asarray(facets, dtype=np.int64)
+        if self.facets.size == 0:
+            raise ValueError("the membrane needs at least one facet")
+        self.thickness = float(thickness)
+        E, nu = float(youngs_modulus), float(poisson_ratio)
+        self.lame = E * nu / (1.0 - nu**2)  # plane-stress Lambda
+        self.shear = E / (2.0 * (1.0 + nu))
+        self.axes = [a for a in range(3) if a != normal_axis]
+        self.n_u = 3 * basis.N
+        fb = FacetBasis(mesh, basis.elem, facets=self.facets, intorder=intorder, dofs=basis.dofs)
+        self.weights = np.asarray(fb.dx)  # (f, q)
+        values = np.array([np.asarray(phi[0]) for phi in fb.basis])  # (a, f, q)
+        grads = np.array([np.asarray(phi[0].grad) for phi in fb.basis])  # (a, 3, f, q)
+        normal_X = np.asarray(fb.global_coordinates())[normal_axis]
+        # facets in several parallel planes are allowed; a tilted facet is not
+        extent = np.ptp(np.asarray(fb.global_coordinates()), axis=(1, 2)).max()
+        if np.any(np.ptp(normal_X, axis=1) > 1e-9 * extent):
+            raise ValueError("membrane facets must lie in planes normal to normal_axis")
+        # the nodes of each facet: those whose shape function does not vanish on it
+        weight = np.abs(values).sum(axis=2)  # (a, f)
+        count = int(np.count_nonzero(weight[:, 0] > 1e-10 * weight[:, 0].max()))
+        local = np.argsort(-weight, axis=0, kind="stable")[:count]  # (n, f)
+        f_index = np.arange(self.facets.size)[None, :]
+        self.values = values[local, f_index]  # (n, f, q)
+        self.tangential = grads[local, :, f_index][:, :, self.axes]  # (n, f, 2, q) -> fix axes
+        self.tangential = np.moveaxis(self.tangential, 2, 1)  # (n, 2, f, q)
+        self.dofs = fb.element_dofs[local, f_index]  # (n, f) scalar node numbers
+        self.n_nodes = count
+        self.X = np.asarray(fb.global_coordinates())  # (3, f, q)
+
+    # ------------------------------------------------------------------ kinematics
+    def surface_gradient(self, u_full: np.ndarray) -> np.ndarray:
+        """F_s (3, 2, f, q) = I_{i alpha} + u_i,alpha at the facet points."""
+        u = np.asarray(u_full)[: self.n_u].reshape(-1, 3)[self.dofs]  # (n, f, 3)
+        F = np.einsum("nfi,nafq->iafq", u, self.tangential)
+        for column, axis in enumerate(self.axes):
+            F[axis, column] += 1.0
+        return F
+
+    def green_strain(self, u_full: np.ndarray) -> np.ndarray:
+        F = self.surface_gradient(u_full)
+        C = np.einsum("iafq,ibfq->abfq", F, F)
+        return 0.5 * (C - np.eye(2)[:, :, None, None])
+
+    def membrane_force(self, u_full: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(F_s, S) with S the second Piola membrane force (2, 2, f, q) in N/m."""
+        F = self.surface_gradient(u_full)
+        C = np.einsum("iafq,ibfq->abfq", F, F)
+        E = 0.5 * (C - np.eye(2)[:, :, None, None])
+        trace = E[0, 0] + E[1, 1]
+        S = 2.0 * self.shear * E
+        S[0, 0] += self.lame * trace
+        S[1, 1] += self.lame * trace
+        return F, self.thickness * S
+
+    # ------------------------------------------------------------------ FEProblem term
+    def energy(self, u_full: np.ndarray, load_parameter: float = 0.0) -> float:
+        E = self.green_strain(u_full)
+        trace = E[0, 0] + E[1, 1]
+        w = self.thickness * (0.5 * self.lame * trace**2
+                              + self.shear * np.einsum("abfq,abfq->fq", E, E))
+        return float(np.sum(w * self.weights))
+
+    def residual(self, u_full: np.ndarray, load_parameter: float) -> np.ndarray:
+        F, S = self.membrane_force(u_full)
+        P = np.einsum("iafq,abfq->ibfq", F, S) * self.weights  # first Piola x dA
+        local = np.einsum("ibfq,nbfq->nfi", P, self.tangential)  # (n, f, i)
+        rows = 3 * self.dofs[:, :, None] + np.arange(3)
+        return np.bincount(rows.ravel(), weights=local.ravel(), minlength=self.n_u)
+
+    def tangent(self, u_full: np.ndarray, load_parameter: float):
+        F, S = self.membrane_force(u_full)
+        w = self.weights
+        g = self.tangential  # (n, 2, f, q)
+        # geometric part: N_a,alpha S_alpha beta N_b,beta delta_ik
+        geo = np.einsum("nafq,abfq,mbfq,fq->fnm", g, S, g, w)
+        # material part: B (voigt v, f, q, n, i)
+        B = np.empty((3, self.n_nodes, 3) + w.shape)  # (v, n, i, f, q)
+        B[0] = np.einsum("ifq,nfq->nifq", F[:, 0], g[:, 0])
+        B[1] = np.einsum("ifq,nfq->nifq", F[:, 1], g[:, 1])
+        B[2] = (np.einsum("ifq,nfq->nifq", F[:, 0], g[:, 1])
+                + np.einsum("ifq,nfq->nifq", F[:, 1], g[:, 0]))
+        h, lam, mu = self.thickness, self.lame, self.shear
+        D = h * np.array([[lam + 2 * mu, lam, 0.0], [lam, lam + 2 * mu, 0.0], [0.0, 0.0, mu]])
+        DB = np.einsum("vw,wnifq->vnifq", D, B)
+        mat = np.einsum("vnifq,vmkfq,fq->fnimk", B, DB, w)
+        nn = self.n_nodes
+        block = mat.copy()
+        idx = np.arange(3)
+        block[:, :, idx, :, idx] += geo[None]  # broadcast (i=k) over (f, n, m)
+        rows = np.broadcast_to((3 * self.dofs.T[:, :, None] + idx)[:, :, :, None, None],
+                               block.shape)
+        cols = np.broadcast_to((3 * self.dofs.T[:, :, None] + idx)[:, None, None, :, :],
+                               block.shape)
+        assert block.shape == (self.facets.size, nn, 3, nn, 3)
+        return rows.ravel(), cols.ravel(), block.ravel()
+
+    # ------------------------------------------------------------------ diagnostics
+    def strain_range(self, u_full: np.ndarray) -> tuple[float, float]:
+        """Smallest and largest principal Green strain of the film (at the facet points)."""
+        E = self.green_strain(u_full)
+        mean = 0.5 * (E[0, 0] + E[1, 1])
+        radius = np.sqrt((0.5 * (E[0, 0] - E[1, 1])) ** 2 + E[0, 1] ** 2)
+        return float((mean - radius).min()), float((mean + radius).max())
+
+
+__all__ = ["MembraneFilm"]
