@@ -166,6 +166,11 @@ class BilayerGeometry(Section):
     length: Length = Field(1e-3, description="plate length (> 0)")
     width: Length = Field(1e-3, description="plate width (> 0)")
     thickness: Length = Field(0.36e-3, description="LCE thickness (> 0)")
+    aspect_ratio: float | None = Field(
+        None, gt=0,
+        description="length / width (length along the director); if given, width = length /"
+        " aspect_ratio and the width key is ignored (sweeps over size at a fixed shape)",
+    )
 
 
 class Film(Section):
@@ -324,13 +329,53 @@ class WrinklingCase(Case):
     substrate: Substrate = Field(default_factory=Substrate, description="the LCE substrate")
 
 
+class BilayerFilm(Film):
+    """The bilayer's film: a membrane on the plate's top face, or resolved by elements."""
+
+    model: Literal["membrane", "resolved"] = Field(
+        "membrane",
+        description="membrane: Saint-Venant-Kirchhoff membrane on the top face (the default;"
+        " its bending stiffness is negligible); resolved: a layer of Q2 hex elements"
+        " (compressible neo-Hookean), for verification",
+    )
+    layers: int = Field(1, ge=1, description="elements through a resolved film (>= 1)")
+
+
+class BilayerMesh(Mesh):
+    """Discretisation of the quarter plate."""
+
+    element_size: Length = Field(
+        0.125e-3, description="in-plane element size of the quarter plate at refinement 1 (> 0)"
+    )
+    thickness_elements: int = Field(2, ge=1, description="Q2 elements through the LCE (>= 1)")
+    min_elements: int = Field(4, ge=1, description="fewest elements along a quarter side (>= 1)")
+
+
+class BilayerStudy(Section):
+    """What the bilayer analysis reports besides the heating path."""
+
+    report_temperatures: list[float] = Field(
+        default_factory=lambda: [70.0, 80.0],
+        description="temperatures (degC) the path lands on exactly; curvatures and shape are"
+        " reported at each (e.g. curvature_parallel_70)",
+    )
+    competing_shape: bool = Field(
+        False,
+        description="also start from a cylinder curved across the director at the final"
+        " temperature and follow where it goes (pseudo-transient relaxation)",
+    )
+    eigenvalues: int = Field(2, ge=1, description="lowest tangent eigenvalues tracked per step")
+
+
 class BilayerCase(Case):
     scene: Literal["bilayer"] = Field("bilayer", description="which problem to set up")
     model: Literal["3d"] = Field("3d", description="kinematic model")
     geometry: BilayerGeometry = Field(
         default_factory=BilayerGeometry, description="dimensions of the plate"
     )
-    film: Film = Field(description="the stiff film on top of the LCE")
+    film: BilayerFilm = Field(description="the stiff film on top of the LCE")
+    mesh: BilayerMesh = Field(default_factory=BilayerMesh, description="discretisation")
+    study: BilayerStudy = Field(default_factory=BilayerStudy, description="what is reported")
 
 
 CASE_CLASSES: dict[str, type[Case]] = {
