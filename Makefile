@@ -33,3 +33,6 @@ lint: venv
 
 clean:
 	rm -rf out .pytest_cache
+
+study: venv  ## microvalve mesh study and speed-accuracy chart -> docs/ (minutes)
+	$(BIN)/python bench/study_microvalve.py --out docs

@@ -25,7 +25,7 @@ contact:
   penalty: auto
   walls: both
 mesh:
-  refinement: 1
+  refinement: 2         # T_critical within 0.01 degC of the extrapolated value (docs/microvalve_study.md)
   grading: 4.0          # toward the clamps: restores the convergence order of T_critical
 analysis:
   imperfection: 2.5e-3  # A0 / width, the paper's imperfection in the first mode

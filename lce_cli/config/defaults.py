@@ -23,7 +23,9 @@ SCENE_DEFAULTS: dict[str, dict[str, Any]] = {
         "contact": {"enabled": True, "gap": "0.35 mm"},
         "clamp": "full",
         # graded toward the clamps: T_critical converges at order ~2.7 instead of ~0.6
-        "mesh": {"grading": 4.0},
+        # refinement 2 is the first mesh whose T_critical is within 0.01 degC of the
+        # extrapolated value in both models (docs/microvalve_study.md)
+        "mesh": {"grading": 4.0, "refinement": 2},
     },
     "wrinkling": {
         "lce": {"E": "0.24 MPa", "director": [1, 0, 0]},

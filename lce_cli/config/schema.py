@@ -230,6 +230,9 @@ class Analysis(Section):
         "load_control", description="continuation: load control or pseudo-arclength"
     )
     max_newton_iterations: int = Field(25, ge=1, description="Newton iterations per step (>= 1)")
+    reuse_tangent: bool = Field(
+        True, description="keep a factorization while Newton contracts 10x per iteration"
+    )
     rtol: float = Field(1e-9, gt=0, description="relative residual tolerance (> 0)")
     atol: float = Field(1e-12, gt=0, description="absolute residual tolerance (> 0)")
     max_steps: int = Field(500, ge=1, description="largest number of continuation steps (>= 1)")

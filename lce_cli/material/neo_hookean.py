@@ -95,7 +95,8 @@ def mixed_neo_hookean(
     J = _det(F_e)
     H = _inverse_transpose(F_e, J)
     I1 = np.einsum("iJ...,iJ...->...", F_e, F_e)
-    Jm23 = J ** (-2.0 / 3.0)
+    with np.errstate(invalid="ignore"):  # an overshooting Newton iterate (J < 0) gives NaN,
+        Jm23 = J ** (-2.0 / 3.0)  # which Newton reports as divergence and the step is cut
     mu = shear_modulus
     energy = det_G * (
         0.5 * mu * (Jm23 * I1 - 3.0) + pressure * (J - 1.0) - 0.5 * inv_bulk * pressure**2

@@ -100,10 +100,11 @@ def _step_temperatures(results: Results) -> dict[int, float]:
 
 
 def _contact_tables(results: Results) -> list[tuple[int, np.ndarray, dict[str, Any]]]:
-    """(step, table, attrs) of every ``contact_pressure/step_<k>`` table, by step."""
+    """(step, table, attrs) of every ``contact_pressure/step_<k>[_<side>]`` table, by step."""
     tables = []
     for name, table in results.tables.items():
         head, _, tail = name.rpartition("/step_")
+        tail = tail.split("_")[0]
         if head != "contact_pressure" or not tail.isdigit():
             continue
         table = np.asarray(table, dtype=float)

@@ -69,7 +69,7 @@ class Results:
 
         if int(step) not in self.steps:
             raise KeyError(f"step {step} is not in {self.h5_path} (steps: {self.steps})")
-        with h5py.File(self.h5_path, "r") as h5:
+        with h5py.File(self.h5_path, "r", locking=False) as h5:
             group = h5["steps"][str(int(step))]
             return {
                 name: (dataset[()], str(dataset.attrs.get("kind", "point")))
@@ -97,7 +97,9 @@ def read_results(out_dir: str | Path) -> Results:
     h5_path = out_dir / RESULTS_FILE
     if not h5_path.is_file():
         raise FileNotFoundError(f"no {RESULTS_FILE} in {out_dir}")
-    with h5py.File(h5_path, "r") as h5:
+    # locking=False: a run in progress holds the file open for writing; its flushed steps are
+    # still readable (the writer flushes after every step), so a reader must not wait for it
+    with h5py.File(h5_path, "r", locking=False) as h5:
         attrs = _attrs(h5)
         case = json.loads(attrs.get("case", "{}"))
         scene = str(attrs.get("scene", "unknown"))

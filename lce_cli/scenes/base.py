@@ -85,5 +85,6 @@ def follow_heating(scene: Scene, case, recorder, quantities: Callable[[np.ndarra
         initial_step=initial_step, min_step=analysis.min_step, max_step=initial_step * 4,
         callback=callback, stop=stop, keep_states=False,
         newton_options={"rtol": analysis.rtol, "atol": analysis.atol,
-                        "max_iterations": analysis.max_newton_iterations},
+                        "max_iterations": analysis.max_newton_iterations,
+                        "reuse_tangent": analysis.reuse_tangent},
     )

@@ -174,7 +174,8 @@ def elastica_deflection(case, load, load_parameter: float, strain_critical: floa
 # ----------------------------------------------------------------------------- stability
 def _newton_options(case) -> dict:
     a = case.analysis
-    return {"rtol": a.rtol, "atol": a.atol, "max_iterations": a.max_newton_iterations}
+    return {"rtol": a.rtol, "atol": a.atol, "max_iterations": a.max_newton_iterations,
+            "reuse_tangent": a.reuse_tangent}
 
 
 def critical_point(case, counts=None, load=None) -> dict:
@@ -254,11 +255,15 @@ def critical_point(case, counts=None, load=None) -> dict:
     return result
 
 
-def coarser(counts: dict[str, int], ratio: float = 1.5) -> dict[str, int]:
-    """A mesh ``ratio`` times coarser (at least 2 elements along x, 2 across the width)."""
-    return {"x": max(2, round(counts["x"] / ratio)),
-            "y": max(2, 2 * round(counts["y"] / ratio / 2)),
-            "z": max(1, round(counts["z"] / ratio))}
+def coarser(case) -> tuple[dict[str, int], float]:
+    """The companion mesh of the error estimate and its size ratio: refinement k - 1 (ratio
+    k / (k - 1)); refinement 1 halves x and z (the width keeps its one element per half)."""
+    k = case.mesh.refinement
+    if k >= 2:
+        lower = case.model_copy(update={"mesh": case.mesh.model_copy(update={"refinement": k - 1})})
+        return divisions(lower), k / (k - 1)
+    counts = divisions(case)
+    return {"x": counts["x"] // 2, "y": counts["y"], "z": max(1, counts["z"] // 2)}, 2.0
 
 
 # ----------------------------------------------------------------------------- post-buckling
@@ -423,10 +428,9 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     quantities: dict[str, float] = {"T_critical_euler": euler_critical_temperature(case, load)}
     # --- critical temperatures, with a two-mesh error estimate
     fine = critical_point(case, load=load)
-    coarse_counts = coarser(divisions(case))
+    coarse_counts, ratio = coarser(case)
     coarse = critical_point(case, counts=coarse_counts, load=load)
     scene.info["problems"] += fine["problems"] + coarse["problems"]
-    ratio = divisions(case)["x"] / coarse_counts["x"]
     quantities["T_critical_linear"] = fine["T_critical_linear"]
     quantities["T_critical"] = fine["T_critical"]
     quantities["T_critical_coarse"] = coarse["T_critical"]

@@ -14,6 +14,15 @@ the applied loads themselves, so ``rtol`` reads as "residual small compared with
 The first term keeps the test meaningful for problems whose load derivative vanishes (pure
 displacement-free residuals, or a problem solved at fixed load). ``atol`` is a floor for round-off.
 
+Tangent reuse
+-------------
+With ``reuse_tangent`` (the continuation default) the factorization is kept for the next
+iteration while the residual contracts by at least ``reuse_contraction`` per iteration; a
+slower contraction refactorizes at the current iterate.  Near a converged path a 3D
+factorization costs 50-100 solves, and a predictor-corrector step typically contracts by
+1e-3 per iteration with the step's first tangent, so reuse saves most factorizations without
+losing the tolerance (convergence is tested on the true residual every iteration).
+
 Failure
 -------
 :class:`ConvergenceError` is raised on a non-finite residual, on divergence (the residual exceeds
@@ -68,7 +77,8 @@ def reference_norm(problem, state: np.ndarray, load_parameter: float,
 def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1e-9,
            atol: float = 1e-12, max_iterations: int = 25, divergence_factor: float = 1e6,
            max_growth: int = 4, reference: float | None = None,
-           raise_on_failure: bool = True) -> NewtonResult:
+           raise_on_failure: bool = True, reuse_tangent: bool = False,
+           reuse_contraction: float = 0.1) -> NewtonResult:
     """Solve ``R(state, load_parameter) = 0`` for ``state`` by full Newton (tangent every step).
 
     Parameters
@@ -82,6 +92,8 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
     reference: override the force scale (continuation passes one per path to keep the
         tolerance consistent along it); default ``max(||R0||, ||dR/ds||)``.
     raise_on_failure: if False, return ``NewtonResult(converged=False)`` instead of raising.
+    reuse_tangent, reuse_contraction: keep the factorization while the residual contracts by
+        at least ``reuse_contraction`` per iteration (module docstring).
 
     Returns :class:`NewtonResult`; raises :class:`ConvergenceError` on failure.
     """
@@ -104,11 +116,15 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
     if not np.isfinite(residual_norms[0]):
         return fail("non-finite initial residual")
     growth = 0
+    solve = None
     for iteration in range(1, max_iterations + 1):
         if residual_norms[-1] <= tolerance:
             return NewtonResult(state, iteration - 1, residual_norms, converged=True)
+        contracting = (len(residual_norms) >= 2
+                       and residual_norms[-1] <= reuse_contraction * residual_norms[-2])
         try:
-            solve = linear.factorize(problem.tangent(state, load_parameter))
+            if solve is None or not (reuse_tangent and contracting):
+                solve = linear.factorize(problem.tangent(state, load_parameter))
             increment = solve(-residual)
         except LinearSolverError as error:
             result = fail(f"tangent not factorizable ({error})")

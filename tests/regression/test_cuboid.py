@@ -64,7 +64,7 @@ def test_interrupted_run_leaves_readable_results(tmp_path):
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     process = subprocess.Popen(
         [sys.executable, "-m", "lce_cli.cli.main", "run", str(CASE), "-o", str(out), "--quiet",
-         "--set", "mesh.refinement=4", "--set", "temperature.steps=400",
+         "--set", "mesh.refinement=3", "--set", "temperature.steps=400",
          "--set", "output.plots=false"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     try:

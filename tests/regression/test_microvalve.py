@@ -41,7 +41,7 @@ def _euler_temperature(convention, length=3.9e-3, width=0.3e-3, T_ref=52.4):
 def run(request, tmp_path_factory):
     out = tmp_path_factory.mktemp(f"microvalve_{request.param}")
     summary = run_case(CASE, out=out, overrides=[f"model={request.param}",
-                                                 "output.plots=false"])
+                                                 "output.plots=false", "mesh.refinement=1"])
     return request.param, summary, read_results(out)
 
 
@@ -85,7 +85,7 @@ def test_contact_bounds_and_onset(run):
 def test_additive_convention_reproduces_the_paper_euler_estimate(tmp_path):
     summary = run_case(CASE, out=tmp_path, overrides=[
         "model=plane_stress", "lce.convention=additive", "contact.enabled=false",
-        "temperature.final=67", "output.plots=false", "output.xdmf=false"])
+        "temperature.final=67", "output.plots=false", "mesh.refinement=1", "output.xdmf=false"])
     q = summary["quantities"]
     assert q["T_critical_euler"] == pytest.approx(_euler_temperature("additive"), abs=1e-6)
     assert abs(q["T_critical_euler"] - 66.1) < 0.1  # the paper's estimate, printed to 0.1 degC

@@ -425,7 +425,7 @@ def test_user_values_win_over_scene_defaults():
 def test_common_defaults():
     case = load_case(VALVE)
     assert case.temperature.steps == 20
-    assert case.mesh.refinement == 1 and case.mesh.element == "quadratic"
+    assert case.mesh.refinement == 2 and case.mesh.element == "quadratic"  # microvalve default
     assert case.mesh.grading == 4.0  # the microvalve grades toward its clamps by default
     analysis = case.analysis
     assert analysis.method == "load_control"

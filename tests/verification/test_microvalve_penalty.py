@@ -15,7 +15,7 @@ def test_deflection_and_pressure_converge_with_penalty(tmp_path):
     for penalty in penalties:
         summary = run_case("cases/microvalve.yaml", out=tmp_path / f"p{penalty:g}", overrides=[
             "model=plane_stress", f"contact.penalty={penalty}", "temperature.final=76",
-            "output.plots=false", "output.xdmf=false"])
+            "output.plots=false", "mesh.refinement=1", "output.xdmf=false"])
         runs.append(summary["quantities"])
     penetration = np.array([q["max_penetration_at_penalty_points"] for q in runs])
     assert all(q["max_penetration"] < 1e-3 * 0.35e-3 for q in runs[1:])
