@@ -137,19 +137,28 @@ def _equilibrate(csr: sp.csr_matrix) -> tuple[sp.csr_matrix, np.ndarray, np.ndar
 
     FE tangents in SI units mix wildly different scales (stiffness ~E*h, constraint blocks ~h^d),
     which would make pivot and conditioning tests meaningless; on the equilibrated matrix they are
-    scale invariant, and both backends also get a better-conditioned system.
+    scale invariant, and both backends also get a better-conditioned system.  Computed on the
+    CSR arrays directly (``reduceat``): a sparse ``abs().max()`` cost as much as a 2D solve.
     """
-    row_max = abs(csr).max(axis=1).toarray().ravel()
+    size = csr.shape[0]
+    counts = np.diff(csr.indptr)
+    if np.any(counts == 0):
+        raise LinearSolverError("matrix is singular: it has an empty (all-zero) row")
+    magnitude = np.abs(csr.data)
+    row_max = np.maximum.reduceat(magnitude, csr.indptr[:-1])
     if np.any(row_max == 0):
         raise LinearSolverError("matrix is singular: it has an empty (all-zero) row")
     row_scale = 1.0 / row_max
-    scaled = sp.diags(row_scale) @ csr
-    col_max = abs(scaled).max(axis=0).toarray().ravel()
+    rows = np.repeat(np.arange(size), counts)
+    magnitude *= row_scale[rows]
+    col_max = np.zeros(size)
+    np.maximum.at(col_max, csr.indices, magnitude)
     if np.any(col_max == 0):
         raise LinearSolverError("matrix is singular: it has an empty (all-zero) column")
     col_scale = 1.0 / col_max
-    scaled = sp.csr_matrix(scaled @ sp.diags(col_scale))
-    scaled.sort_indices()
+    data = csr.data * row_scale[rows] * col_scale[csr.indices]
+    scaled = sp.csr_matrix((data, csr.indices, csr.indptr), shape=csr.shape)
+    scaled.has_sorted_indices = csr.has_sorted_indices
     return scaled, row_scale, col_scale
 
 
