@@ -2,7 +2,7 @@
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
-CASE ?= cases/cuboid.yaml
+CASE ?= cases/microvalve.yaml
 OUT ?= out/$(basename $(notdir $(CASE)))
 
 .PHONY: run test test-all bench lint study clean venv
@@ -25,8 +25,10 @@ test-all: venv  ## everything, slow studies included
 	$(BIN)/python -m pytest -q -m "slow or not slow"
 
 bench: venv  ## speed figures: assembly and solve per Newton iteration, solvers, memory
-	$(BIN)/python bench/bench_assembly.py
+	$(BIN)/python bench/bench_assembly.py --quick
 	$(BIN)/python bench/bench_solver.py
+	$(BIN)/python bench/bench_critical.py
+	$(BIN)/python bench/bench_wrinkling.py
 
 lint: venv
 	$(BIN)/ruff check lce_cli tests bench

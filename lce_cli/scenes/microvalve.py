@@ -182,13 +182,13 @@ def critical_point(case, counts=None, load=None) -> dict:
     """T_critical_linear and T_critical (refined) on the y-symmetric half model.
 
     Cost control: linearised buckling about the reference state (one factorization and an
-    Arnoldi solve) predicts s_lin; the path then goes to 0.97 s_lin in one load step (the
-    fundamental path is nearly linear), brackets the crossing with steps of 3 % of s_lin and
-    refines it by Illinois on the lowest eigenvalue of the antisymmetric block.
+    Arnoldi solve) predicts s_lin; the path goes there in one load step (the fundamental path
+    is nearly linear) and a secant iteration on the lowest eigenvalue of the antisymmetric
+    block, started from the reference state, converges in two or three more Newton solves
+    and eigen-solves.  If it strays, a bracket with Illinois refinement takes over.
     """
     from lce_cli.solver.continuation import load_control
-    from lce_cli.solver.errors import SolverError
-    from lce_cli.solver.stability import linear_buckling, locate_critical, lowest_eigenpairs
+    from lce_cli.solver.stability import linear_buckling, lowest_eigenpairs
 
     load = load or thermal_load(case)
     mesh = _mesh(case, half_width=True, counts=counts)
@@ -208,10 +208,12 @@ def critical_point(case, counts=None, load=None) -> dict:
         result.update(T_critical=math.nan, s_critical=math.nan, mode=None)
         return result
 
+    mu_scale = {"shift": None}
+
     def mu_at(state, s):
         counters["eigensolves"] += 1
         values, vectors = lowest_eigenpairs(path.stability_tangent(state, s),
-                                            path.stability_mass(), 1)
+                                            path.stability_mass(), 1, mu_scale["shift"])
         return float(values[0]), vectors[:, 0]
 
     def solve_to(state, s_from, s_to):
@@ -220,6 +222,61 @@ def critical_point(case, counts=None, load=None) -> dict:
                            keep_states=False)
         counters["solves"] += run.steps + 1
         return run.final_state
+
+    T_guess = load.temperature_at(s_lin)
+    ds_dT = abs(load.load_parameter_at(min(T_guess + 0.01, load.T_NI))
+                - load.load_parameter_at(T_guess - 0.01)) / 0.02
+    tolerance = 0.25 * case.analysis.critical_tolerance * ds_dT
+    mu_0, _ = mu_at(state0, 0.0)
+    mu_scale["shift"] = -0.5 * abs(mu_0)  # below every eigenvalue met from here to s_critical
+    point = _secant_critical(path, state0, mu_0, s_lin, tolerance, mu_at, solve_to, options,
+                             counters)
+    if point is None:  # fall back to a bracket and Illinois (robust, a few more solves)
+        point = _bracket_critical(path, state0, s_lin, tolerance, mu_at, solve_to, options,
+                                  counters)
+    if point is None:
+        result.update(T_critical=math.nan, s_critical=math.nan, mode=None)
+        return result
+    s_critical, state, mode = point
+    result.update(T_critical=load.temperature_at(s_critical), s_critical=s_critical, mode=mode,
+                  state=state, antisymmetric=antisymmetric, symmetric=symmetric, **counters)
+    return result
+
+
+def _secant_critical(path, state0, mu_0, s_lin, tolerance, mu_at, solve_to, options, counters):
+    """Secant iteration on mu(s), the lowest eigenvalue of the stability block, started from
+    the reference state and the linearised prediction: mu(s) is smooth and nearly linear
+    (exactly linear in the linearised theory), so two or three Newton solves and eigen-solves
+    reach the tolerance.  Returns (s, state, mode) or None if it leaves [0, 1] or stalls."""
+    from lce_cli.solver.errors import SolverError
+    from lce_cli.solver.newton import newton
+
+    try:
+        state = solve_to(state0, 0.0, s_lin)
+        mu, mode = mu_at(state, s_lin)
+        points = [(0.0, state0, mu_0), (s_lin, state, mu)]
+        for _ in range(8):
+            (s_a, x_a, mu_a), (s_b, x_b, mu_b) = points[-2], points[-1]
+            if mu_b == mu_a:
+                return None
+            s_next = s_b - mu_b * (s_b - s_a) / (mu_b - mu_a)
+            if not 0.0 < s_next <= 1.0:
+                return None
+            if abs(s_next - s_b) < tolerance:
+                return s_next, x_b, mode
+            predictor = x_b + (s_next - s_b) / (s_b - s_a) * (x_b - x_a)
+            x_next = newton(path, predictor, s_next, **options).state
+            counters["solves"] += 1
+            mu_next, mode = mu_at(x_next, s_next)
+            points.append((s_next, x_next, mu_next))
+    except SolverError:
+        return None
+    return None
+
+
+def _bracket_critical(path, state0, s_lin, tolerance, mu_at, solve_to, options, counters):
+    """Bracket the crossing with steps of 3 % of s_lin from 0.97 s_lin, then Illinois."""
+    from lce_cli.solver.stability import locate_critical
 
     step = 0.03 * s_lin
     s_a = min(0.97 * s_lin, 1.0)
@@ -232,27 +289,17 @@ def critical_point(case, counts=None, load=None) -> dict:
     s_b, state_b, mu_b = s_a, state_a, mu_a
     while mu_b > 0:
         if s_b >= 1.0:
-            result.update(T_critical=math.nan, s_critical=math.nan, mode=None)
-            return result
+            return None
         s_a, state_a, mu_a = s_b, state_b, mu_b
         s_new = min(s_b + step, 1.0)
         state_b, s_b = solve_to(state_b, s_b, s_new), s_new
         mu_b, _ = mu_at(state_b, s_b)
-    T_est = load.temperature_at(0.5 * (s_a + s_b))
-    ds_dT = abs(load.load_parameter_at(T_est + 0.01) - load.load_parameter_at(T_est - 0.01)) / 0.02
-    tolerance = 0.25 * case.analysis.critical_tolerance * ds_dT
-    try:
-        point = locate_critical(path, [(s_a, state_a), (s_b, state_b)],
-                                load_tolerance=tolerance, newton_options=options,
-                                eigenvalues=(mu_a, mu_b), mass=path.stability_mass())
-    except SolverError:
-        raise
+    point = locate_critical(path, [(s_a, state_a), (s_b, state_b)], load_tolerance=tolerance,
+                            newton_options=options, eigenvalues=(mu_a, mu_b),
+                            mass=path.stability_mass())
     counters["solves"] += point.solves
     counters["eigensolves"] += point.eigensolves
-    result.update(T_critical=load.temperature_at(point.load_parameter),
-                  s_critical=point.load_parameter, mode=point.mode, state=point.state,
-                  antisymmetric=antisymmetric, symmetric=symmetric, **counters)
-    return result
+    return point.load_parameter, point.state, point.mode
 
 
 def coarser(case) -> tuple[dict[str, int], float]:
