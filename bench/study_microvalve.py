@@ -79,6 +79,7 @@ def main(argv=None) -> None:
     levels = {"plane_stress": [1, 2, 3, 4, 6] if not args.quick else [1, 2, 3],
               "3d": [1, 2, 3] if not args.quick else [1, 2, 3]}
     rows = []
+    critical("plane_stress", 1, 4.0)  # warm-up: imports and caches do not belong to a mesh
     for model, ks in levels.items():
         for grading in (4.0, 1.0):
             for k in ks:

@@ -53,9 +53,10 @@ from lce_cli.scenes.base import (
     thermal_load,
 )
 
-# observed convergence order of T_critical on graded meshes (measured by `make study`, see
-# docs/microvalve_study.md); used to turn a two-mesh difference into an error estimate
-ORDER_GRADED = 2.7
+# observed convergence order of T_critical on graded 3D meshes (2.31 measured by `make study`;
+# 0.89 on uniform meshes, see docs/microvalve_study.md): turns a two-mesh difference into an
+# error estimate (at refinement 2 it predicts 0.0069 K against the measured 0.0068 K)
+ORDER_GRADED = 2.3
 
 
 # ----------------------------------------------------------------------------- geometry
