@@ -24,9 +24,10 @@ Modelling no more than the scene needs (each reduction is exact for the quantity
 Critical temperatures reported: `T_critical_euler` (clamped Euler strut with the case's
 convention: eps_c = pi^2 b^2 / (3 L^2), eps the across-director eigen-strain),
 `T_critical_linear` (linearised buckling about the reference state), `T_critical` (the lowest
-eigenvalue of the antisymmetric tangent block crossing zero along the path, refined by
-Illinois to the case's `analysis.critical_tolerance`), with `T_critical_error_estimate` from
-the same calculation on a 1.5x coarser mesh (Richardson, observed order `ORDER_GRADED`).
+eigenvalue of the antisymmetric tangent block crossing zero along the path, refined by a
+secant iteration to a quarter of `analysis.critical_tolerance`), with
+`T_critical_error_estimate` from the same calculation on the mesh of refinement k - 1
+(Richardson with the observed order `ORDER_GRADED`).
 """
 
 from __future__ import annotations
