@@ -25,7 +25,7 @@ test-all: venv  ## everything, slow studies included
 	$(BIN)/python -m pytest -q -m "slow or not slow"
 
 bench: venv  ## speed figures: assembly and solve per Newton iteration, solvers, memory
-	$(BIN)/python bench/bench_assembly.py --quick
+	$(BIN)/python bench/bench_assembly.py
 	$(BIN)/python bench/bench_solver.py
 	$(BIN)/python bench/bench_critical.py
 	$(BIN)/python bench/bench_wrinkling.py
