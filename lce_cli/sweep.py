@@ -750,4 +750,11 @@ def run_sweep(
             result.plots = plot_sweep(out, plot_names)
         except ValueError as error:
             result.warnings.append(f"--plot: {error}")
+    if result.ok:
+        from lce_cli.post.sweep import scene_sweep_figures
+
+        try:
+            result.plots += scene_sweep_figures(out)
+        except Exception as error:  # noqa: BLE001 - a figure must not fail a finished sweep
+            result.warnings.append(f"scene sweep figure: {error}")
     return result

@@ -48,6 +48,29 @@ def _axis_label(name: str, unit: Any) -> str:
     return f"{name} ({shown})" if shown else name
 
 
+def scene_sweep_figures(out: str | Path) -> list[Path]:
+    """The scene's own figures over all ok points (e.g. the wrinkling Fig. 5c: amplitude vs
+    temperature for every film thickness on one axis), if its plot module offers
+    ``sweep_figures(point_dirs, out) -> list[Path]``."""
+    import importlib
+
+    out = Path(out)
+    sweep = json.loads((out / "sweep.json").read_text(encoding="utf-8"))
+    scene = str(sweep.get("scene", ""))
+    if not scene.isidentifier():
+        return []
+    try:
+        module = importlib.import_module(f"lce_cli.post.{scene}")
+    except ImportError:
+        return []
+    draw = getattr(module, "sweep_figures", None)
+    if draw is None:
+        return []
+    folders = [out / point["folder"] for point in sweep["points"]
+               if point["status"] == "ok" and point.get("folder")]
+    return list(draw(folders, out)) if folders else []
+
+
 def plot_sweep(out: str | Path, names: Sequence[str]) -> list[Path]:
     """Draw ``OUT/sweep_<name>.png`` for each summary quantity name; return the files.
 

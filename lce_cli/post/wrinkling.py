@@ -187,6 +187,12 @@ def sweep_amplitudes(out_dirs: Sequence[str | Path], target: str | Path) -> Path
     return amplitude_figure([read_results(d) for d in out_dirs], Path(target))
 
 
+def sweep_figures(point_dirs: Sequence[str | Path], out: str | Path) -> list[Path]:
+    """What `lce sweep` draws for the wrinkling scene: Fig. 5c over all its points."""
+    made = sweep_amplitudes(point_dirs, Path(out) / "sweep_amplitude_vs_temperature.png")
+    return [made] if made is not None else []
+
+
 # ----------------------------------------------------------------------------- extras
 def wavenumber_search(results: Results, out_dir: Path) -> Path | None:
     table = results.tables.get("wavenumber_search")

@@ -148,3 +148,13 @@ def test_dask_local_cluster(tmp_path):
         final = float(row["temperature.final"])
         assert float(row["stretch_z"]) == pytest.approx(eq1_stretch_z(final), rel=1e-9)
     assert json.loads((tmp_path / "dask" / "sweep.json").read_text())["executor"] == "dask"
+
+
+def test_wrinkling_thickness_sweep_draws_fig_5c(tmp_path):
+    """The scene's own sweep figure: amplitude vs temperature for every film thickness."""
+    result = run_sweep(str(CUBOID.parent / "wrinkling.yaml"),
+                       [("film.thickness", ["100nm", "200nm"])], out=tmp_path / "sweep",
+                       workers=2, overrides=["output.xdmf=false"])
+    assert result.exit_status == 0
+    figure = tmp_path / "sweep" / "sweep_amplitude_vs_temperature.png"
+    assert figure in result.plots and figure.stat().st_size > 10_000
