@@ -251,5 +251,6 @@ class MixedAssembler:
                 out[elements, nu_loc:, nu_loc:] = K_pp
         return out
 
-    def point_response(self, full_state, fields: ElementFields) -> MixedResponse | PlaneStressResponse:
+    def point_response(self, full_state,
+                       fields: ElementFields) -> MixedResponse | PlaneStressResponse:
         return self.response(full_state, fields, slice(None), with_tangent=False)

@@ -105,7 +105,7 @@ class ThermalLoad:
         )
 
     def eigen_strain_across(self, load_parameter: float) -> float:
-        """Engineering eigen-strain across the director (positive on heating: r falls, r^-1/2 grows)."""
+        """Engineering eigen-strain across the director (> 0 on heating: r^-1/2 grows)."""
         r, r_ref = self.order_stretch_at(load_parameter), self.r_reference
         if self.convention == "multiplicative":
             return (r / r_ref) ** -0.5 - 1.0

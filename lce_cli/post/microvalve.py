@@ -312,8 +312,8 @@ def contact_pressure(results: Results, out_dir: Path) -> Path | None:
     reported = _reported_pressure(results, candidates[picks[-1]][0])
     if reported is not None:
         lines += [f"path max_contact_pressure at T = {_curve_T(candidates[picks[-1]], step_T):.2f}"
-                  f" °C: {reported * KPA:.3g} kPa", "(the largest penalty-point traction on the face,"
-                  " before any averaging over z)"]
+                  f" °C: {reported * KPA:.3g} kPa",
+                  "(the largest penalty-point traction on the face, before any averaging over z)"]
     if skipped:
         lines.append(f"{skipped} contact step(s) with D = 0 left out")
     right.text(0.02, 0.98, "\n".join(lines), transform=right.transAxes, ha="left", va="top",

@@ -31,7 +31,8 @@ def _expected_stretches(director, convention, T_ref, T):
     if convention == "multiplicative":
         G = (r / r0) * np.outer(n, n) + (r / r0) ** -0.5 * (np.eye(3) - np.outer(n, n))
     else:
-        G = np.eye(3) + (r - r0) * np.outer(n, n) + (r**-0.5 - r0**-0.5) * (np.eye(3) - np.outer(n, n))
+        across = np.eye(3) - np.outer(n, n)
+        G = np.eye(3) + (r - r0) * np.outer(n, n) + (r**-0.5 - r0**-0.5) * across
     return np.diag(G)
 
 
@@ -53,7 +54,7 @@ def test_cuboid_case_follows_eq1(tmp_path, director, convention, model):
     results = read_results(tmp_path)
     temperatures = results.path["temperature"]
     assert temperatures[0] == pytest.approx(30.0) and temperatures[-1] == pytest.approx(70.0)
-    for T, sx in zip(temperatures, results.path["stretch_x"]):
+    for T, sx in zip(temperatures, results.path["stretch_x"], strict=True):
         assert sx == pytest.approx(_expected_stretches(director, convention, 30.0, T)[0], abs=1e-10)
     assert (tmp_path / "results.xdmf").exists()
 

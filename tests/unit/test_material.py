@@ -20,7 +20,8 @@ def test_order_stretch_formula_and_inverse():
     expected = [1 + BETA * max(1 - t / T_NI, 0.0) ** ALPHA for t in temperatures]
     assert np.allclose(order_stretch(temperatures, ALPHA, BETA, T_NI), expected, rtol=0, atol=1e-15)
     below = temperatures[temperatures <= T_NI]
-    back = temperature_from_order_stretch(order_stretch(below, ALPHA, BETA, T_NI), ALPHA, BETA, T_NI)
+    r = order_stretch(below, ALPHA, BETA, T_NI)
+    back = temperature_from_order_stretch(r, ALPHA, BETA, T_NI)
     assert np.allclose(back, below, atol=1e-10)
 
 
