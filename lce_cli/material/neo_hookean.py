@@ -63,6 +63,16 @@ def _matmul(A: np.ndarray, B: np.ndarray) -> np.ndarray:
     return np.einsum("ij...,jk...->ik...", A, B)
 
 
+def _tangent_bases(H: np.ndarray, point_axes: int):
+    """The fourth-order bases of both tangents: d_ik d_JL, H_iJ H_kL and H_iL H_kJ."""
+    eye = np.eye(H.shape[0])
+    eye_eye = np.einsum("ik,JL->iJkL", eye, eye)
+    eye_eye = eye_eye.reshape(eye_eye.shape + (1,) * point_axes)
+    HH = np.einsum("iJ...,kL...->iJkL...", H, H)
+    HH_cross = np.einsum("iL...,kJ...->iJkL...", H, H)
+    return eye_eye, HH, HH_cross
+
+
 def _pull_tangent(A_e: np.ndarray, G_inv: np.ndarray) -> np.ndarray:
     """A_iJkL = A_e,iMkN G^-1_JM G^-1_LN."""
     return np.einsum("iMkN...,JM...,LN...->iJkL...", A_e, G_inv, G_inv, optimize=True)
@@ -107,11 +117,7 @@ def mixed_neo_hookean(
     F_inv_T = _inverse_transpose(F, detF)
     tangent = None
     if with_tangent:
-        eye = np.eye(3)
-        eye_eye = np.einsum("ik,JL->iJkL", eye, eye)
-        eye_eye = eye_eye.reshape(eye_eye.shape + (1,) * (F.ndim - 2))
-        HH = np.einsum("iJ...,kL...->iJkL...", H, H)
-        HH_cross = np.einsum("iL...,kJ...->iJkL...", H, H)
+        eye_eye, HH, HH_cross = _tangent_bases(H, F.ndim - 2)
         FH = np.einsum("iJ...,kL...->iJkL...", F_e, H)
         A_e = mu * Jm23 * (
             eye_eye
@@ -163,11 +169,7 @@ def plane_stress_neo_hookean(
     stress = det_G * _matmul(P_e, np.swapaxes(G_inv, 0, 1))
     tangent = None
     if with_tangent:
-        eye = np.eye(2)
-        eye_eye = np.einsum("ik,JL->iJkL", eye, eye)
-        eye_eye = eye_eye.reshape(eye_eye.shape + (1,) * (F.ndim - 2))
-        HH = np.einsum("iJ...,kL...->iJkL...", H, H)
-        HH_cross = np.einsum("iL...,kJ...->iJkL...", H, H)
+        eye_eye, HH, HH_cross = _tangent_bases(H, F.ndim - 2)
         A_e = mu * (eye_eye + 2.0 * Jm2 * HH + Jm2 * HH_cross)
         tangent = det_G * _pull_tangent(A_e, G_inv)
     return PlaneStressResponse(

@@ -33,6 +33,37 @@ class SceneResult:
     extra: dict = field(default_factory=dict)
 
 
+class SubspacePath:
+    """A fundamental path solved on a reduced problem, with stability posed elsewhere.
+
+    The perfect structure's path keeps a symmetry its buckling mode breaks; solving the path
+    on the subspace that keeps it (a symmetric half, an x-invariant column) means Newton cannot
+    drift into the mode through round-off.  Stability is the spectrum of another problem on
+    the same mesh (the antisymmetric half, the periodic cell) at the same full state:
+    ``residual``/``tangent``/``load_derivative``/``mass`` are the path problem's,
+    ``stability_tangent``/``stability_mass`` the other's (the solver's optional hooks).
+    ``to_full(state, s)`` maps a path state to the full dof vector of the stability problem.
+    """
+
+    def __init__(self, path: FEProblem, stability: FEProblem,
+                 to_full: Callable[[np.ndarray, float], np.ndarray] | None = None):
+        self.path_problem, self.stability_problem = path, stability
+        self.to_full = to_full or path.full_state
+        self.size = path.size
+        self.residual = path.residual
+        self.tangent = path.tangent
+        self.load_derivative = path.load_derivative
+        self.mass = path.mass
+        self.initial_state = path.initial_state
+
+    def stability_tangent(self, state: np.ndarray, load_parameter: float):
+        return self.stability_problem.tangent_at_full(self.to_full(state, load_parameter),
+                                                      load_parameter)
+
+    def stability_mass(self):
+        return self.stability_problem.mass()
+
+
 def shear_modulus(E: float, nu: float) -> float:
     return E / (2.0 * (1.0 + nu))
 

@@ -48,6 +48,7 @@ from lce_cli.model import (
 from lce_cli.scenes.base import (
     Scene,
     SceneResult,
+    SubspacePath,
     inverse_bulk_modulus,
     output_mesh,
     shear_modulus,
@@ -132,28 +133,9 @@ def _problem(case, mesh, kind: str, load=None, walls=None) -> FEProblem:
                      Constraints(assembler.n_u, fixed), extra_terms=walls)
 
 
-class SymmetricPath:
-    """The fundamental path on the y-symmetric half, with stability posed on the
-    antisymmetric half: residual/tangent/load derivative/mass are the symmetric problem's,
-    ``stability_tangent``/``stability_mass`` the antisymmetric block at the same state."""
-
-    def __init__(self, symmetric: FEProblem, antisymmetric: FEProblem):
-        self.symmetric, self.antisymmetric = symmetric, antisymmetric
-        self.size = symmetric.size
-        self.residual = symmetric.residual
-        self.tangent = symmetric.tangent
-        self.load_derivative = symmetric.load_derivative
-        self.mass = symmetric.mass
-
-    def stability_tangent(self, state, load_parameter):
-        full = self.symmetric.full_state(state, load_parameter)
-        return self.antisymmetric.tangent_at_full(full, load_parameter)
-
-    def stability_mass(self):
-        return self.antisymmetric.mass()
-
-    def initial_state(self):
-        return self.symmetric.initial_state()
+def SymmetricPath(symmetric: FEProblem, antisymmetric: FEProblem) -> SubspacePath:
+    """The fundamental path on the y-symmetric half, stability on the antisymmetric half."""
+    return SubspacePath(symmetric, antisymmetric)
 
 
 # ----------------------------------------------------------------------------- analytic

@@ -58,6 +58,7 @@ from lce_cli.scenes import wrinkling_theory as theory
 from lce_cli.scenes.base import (
     Scene,
     SceneResult,
+    SubspacePath,
     inverse_bulk_modulus,
     output_mesh,
     shear_modulus,
@@ -279,27 +280,9 @@ class Cell:
         return state
 
 
-class FlatPath:
+def FlatPath(cell: Cell) -> SubspacePath:
     """Fundamental path on the x-invariant column; stability on the periodic cell."""
-
-    def __init__(self, cell: Cell):
-        self.cell = cell
-        flat = cell.flat
-        self.size = flat.size
-        self.residual = flat.residual
-        self.tangent = flat.tangent
-        self.load_derivative = flat.load_derivative
-        self.mass = flat.mass
-
-    def stability_tangent(self, state, load_parameter):
-        return self.cell.periodic.tangent_at_full(
-            self.cell.cell_full_state(state, load_parameter), load_parameter)
-
-    def stability_mass(self):
-        return self.cell.periodic.mass()
-
-    def initial_state(self):
-        return self.cell.flat.initial_state()
+    return SubspacePath(cell.flat, cell.periodic, cell.cell_full_state)
 
 
 # ----------------------------------------------------------------------------- stability
