@@ -18,8 +18,6 @@ import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-
 from lce_cli import run_case
 from lce_cli.config import load_case
 from lce_cli.scenes import microvalve
