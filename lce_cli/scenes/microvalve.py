@@ -427,11 +427,14 @@ def _follow_buckled(case, problem, callback, critical: dict, mode_u: np.ndarray,
     def shifted(step, s, state, info):
         callback(step + offset["steps"], s, state, info)
 
-    below = load_control(problem, problem.initial_state(), 0.0, s_critical * (1 - 1e-4),
+    # stop a quarter step short of the critical point: closer, the imperfect structure's
+    # tangent is nearly singular and Newton wanders (measured: 19 iterations for one step)
+    step = options["initial_step"]
+    below = load_control(problem, problem.initial_state(), 0.0,
+                         max(s_critical - 0.25 * step, 0.5 * s_critical),
                          callback=shifted, **options)
     offset["steps"] = below.steps
-    step = options["initial_step"]
-    s_next = min(s_critical + 0.5 * step, 1.0)
+    s_next = min(s_critical + 0.25 * step, 1.0)
     state = below.final_state
     full = problem.full_state(state, below.load_parameters[-1])
     current = midspan_deflection(case, problem, full)
