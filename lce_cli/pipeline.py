@@ -49,6 +49,15 @@ class Recorder:
             self.progress.set_postfix_str(postfix)
             self.progress.refresh()
 
+    def stage(self, text: str, load_parameter: float | None = None) -> None:
+        """Show what a long run is doing between recorded steps (e.g. a critical point)."""
+        if self.progress is None:
+            return
+        if load_parameter is not None:
+            self.progress.n = int(round(100 * min(max(load_parameter, 0.0), 1.0)))
+        self.progress.set_postfix_str(text)
+        self.progress.refresh()
+
     def state_fields(self, problem, state, load_parameter):
         full = problem.full_state(state, load_parameter)
         point_fields, cell_fields = {}, {}

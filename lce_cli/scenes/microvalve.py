@@ -461,7 +461,9 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     load, g = scene.load, case.geometry
     quantities: dict[str, float] = {"T_critical_euler": euler_critical_temperature(case, load)}
     # --- critical temperatures, with a two-mesh error estimate
+    recorder.stage("critical point (symmetric half model)", 0.0)
     fine = critical_point(case, load=load)
+    recorder.stage("critical point on the coarser mesh (error estimate)", 0.0)
     coarse_counts, ratio = coarser(case)
     coarse = critical_point(case, counts=coarse_counts, load=load)
     scene.info["problems"] += fine["problems"] + coarse["problems"]
@@ -509,6 +511,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
             return min(float(w.gap(full[: free.assembler.n_u], s).min()) for w in free_walls)
 
         def free_callback(step, s, state, info):
+            recorder.stage(f"path without the wall: T={load.temperature_at(s):.2f} degC", s)
             full = free.full_state(state, s)
             free_curve.append((load.temperature_at(s), midspan_deflection(case, free, full)))
             point = (s, state.copy(), free_clearance(full, s))
