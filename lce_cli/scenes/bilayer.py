@@ -1,0 +1,589 @@
+"""Bilayer (paper Fig. 6): a free LCE plate with a stiff film on top curls when heated.
+
+Model
+-----
+* Plate ``geometry.length`` (x, along the director) x ``geometry.width`` (y) x
+  ``geometry.thickness`` (z), incompressible neo-Hookean LCE (mixed Q2/P1disc) with the
+  eigen-stretch of eq. 1 (director x, T_ref = 30 degC).  Heating contracts it along x and
+  stretches it along y; the film, which carries ~37x the plate's membrane stiffness, resists
+  both, so the plate bends: convex toward the film along the director, concave across it (a
+  saddle; lamination theory in :mod:`lce_cli.scenes.bilayer_theory`).
+* Film (``film.model``): ``membrane`` (default): a Saint-Venant-Kirchhoff membrane on the top
+  face (:mod:`lce_cli.forms.membrane`): the film's bending stiffness is ~1e-4 of the plate's,
+  its membrane stiffness is not, and that is all the model needs of it.  ``resolved``:
+  ``film.layers`` Q2 hex elements through the 986 nm, compressible neo-Hookean
+  (``Region(thermal=False, inv_bulk=1/kappa)``), to verify the membrane (within 1 %).
+* Quarter plate (the shapes keep both mid-planes as symmetry planes): u_x = 0 on x = 0,
+  u_y = 0 on y = 0, u_z = 0 at the bottom centre; this removes every rigid-body motion and
+  nothing else (the plate is free).  Modes antisymmetric about a mid-plane (twist) are
+  outside the quarter model.
+* Load control on the smooth load parameter (linear in r), landing exactly on every
+  ``study.report_temperatures``; the lowest eigenvalues of the tangent are tracked at every
+  converged step (``lowest_eigenpairs``, shift 0) and any sign change is refined with
+  ``locate_critical``: a bifurcation would show as a crossing, a smooth transition as none.
+
+Curvatures (1/m) are measured on the deformed top surface (the film; in the resolved model
+the film/LCE interface), positive when convex toward the film: kappa = -n . x_,aa / |x_,a|^2
+on the node grid of the Q2 field (second-order differences, mirrored across the symmetry
+planes, filtered (1/4, 1/2, 1/4) over neighbouring nodes to remove the vertex/mid-side
+alternation of second differences on the Q2 lattice).  ``curvature_parallel``/
+``curvature_perpendicular`` are the values at the plate centre, ``*_mean`` their averages over
+the plate without a free-edge strip one thickness wide (where the film's end applies a
+concentrated couple: a kink in the last element that sharpens under refinement and would
+otherwise dominate the mean); ``*_edge`` the values at the middle of the free edges.
+Curvatures differ through the thickness at finite strain (at 80 degC the LCE mid-plane is
+curved 17 % more than the film, kappa/(1 - kappa d)): the film surface is the one reported
+and compared with theory.
+
+Shape rule (``shape``, ``shape_code``): ``flat`` (0) if the top surface's height range is
+below 1 % of the plate thickness; ``saddle`` (1) if the mean curvatures have opposite signs
+and each is at least half its natural (finite-strain, small-plate) value; otherwise
+``cylinder``, curved along the director (2) or across it (3), whichever mean curvature is
+larger.  The saddle/cylinder boundary is thus the size at which the minor curvature has fallen
+to half its small-plate value.
+
+Competing shape (``study.competing_shape``): at the final temperature the plate is started
+from a cylinder curved across the director (the exact cylindrical mapping with the natural
+transverse curvature) and relaxed by pseudo-transient continuation (Newton on K + c M with c
+shrinking as the residual falls: a damped gradient flow, which runs downhill); if it stops on
+an unstable equilibrium it is pushed along the negative mode and relaxed again.  Where it ends
+(curvatures, shape, lowest eigenvalue, energy) is compared with the heating path's state.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import scipy.sparse as sp
+from skfem import MeshHex
+
+from lce_cli.forms.membrane import MembraneFilm
+from lce_cli.forms.mixed import MixedAssembler
+from lce_cli.model import Constraints, FEProblem, Region
+from lce_cli.scenes import bilayer_theory as theory
+from lce_cli.scenes.base import (
+    Scene,
+    SceneResult,
+    inverse_bulk_modulus,
+    output_mesh,
+    shear_modulus,
+    thermal_load,
+)
+
+SHAPES = {0: "flat", 1: "saddle", 2: "cylinder", 3: "cylinder"}
+SHAPE_AXES = {0: None, 1: None, 2: "director", 3: "across"}
+FLAT_HEIGHT = 0.01  # of the plate thickness
+HALF = 0.5  # minor curvature over its natural value at the saddle/cylinder boundary
+PAPER = {"note": "Fig. 6 shows saddles at 70 and 80 degC for every aspect ratio drawn; no "
+                 "curvature values are printed"}
+
+
+# ----------------------------------------------------------------------------- geometry
+def plate_size(case) -> tuple[float, float]:
+    """(length along the director, width across it) in m."""
+    g = case.geometry
+    width = g.length / g.aspect_ratio if g.aspect_ratio else g.width
+    return float(g.length), float(width)
+
+
+def divisions(case) -> dict[str, int]:
+    length, width = plate_size(case)
+    m = case.mesh
+    size = m.element_size / m.refinement
+    return {"x": max(m.min_elements, math.ceil(0.5 * length / size - 1e-9)),
+            "y": max(m.min_elements, math.ceil(0.5 * width / size - 1e-9)),
+            "z": m.thickness_elements * m.refinement,
+            "film": case.film.layers if case.film.model == "resolved" else 0}
+
+
+def quarter_mesh(case) -> MeshHex:
+    length, width = plate_size(case)
+    t, counts = case.geometry.thickness, divisions(case)
+    z = np.linspace(0.0, t, counts["z"] + 1)
+    if counts["film"]:
+        z = np.concatenate([z, t + np.linspace(0.0, case.film.thickness, counts["film"] + 1)[1:]])
+    return MeshHex.init_tensor(np.linspace(0.0, 0.5 * length, counts["x"] + 1),
+                               np.linspace(0.0, 0.5 * width, counts["y"] + 1), z)
+
+
+class Plate:
+    """The quarter plate's problem, its top-surface node grid and the film term."""
+
+    def __init__(self, case, load=None):
+        self.case = case
+        self.load = load or thermal_load(case)
+        self.length, self.width = plate_size(case)
+        self.t = case.geometry.thickness
+        self.counts = divisions(case)
+        self.mesh = quarter_mesh(case)
+        self.assembler = MixedAssembler(self.mesh, "3d")
+        film = case.film
+        centres_z = self.mesh.p[2, self.mesh.t].mean(axis=0)
+        lce_elements = np.flatnonzero(centres_z < self.t)
+        regions = [Region("lce", lce_elements, shear_modulus(case.lce.E, 0.5), 0.0, True)]
+        self.membrane = None
+        extra = []
+        if film.model == "resolved":
+            regions.append(Region("film", np.flatnonzero(centres_z > self.t),
+                                  shear_modulus(film.E, film.nu),
+                                  inverse_bulk_modulus(film.E, film.nu), thermal=False))
+        else:
+            tol = 1e-9 * self.t
+            self.membrane = MembraneFilm(self.assembler.basis,
+                                         lambda x: np.abs(x[2] - self.t) < tol,
+                                         film.thickness, film.E, film.nu)
+            extra.append(self.membrane)
+        X = self.assembler.basis.doflocs
+        scale = max(self.length, self.width)
+        fixed = [3 * np.flatnonzero(np.abs(X[0]) < 1e-9 * scale),
+                 3 * np.flatnonzero(np.abs(X[1]) < 1e-9 * scale) + 1]
+        origin = np.flatnonzero((np.abs(X[0]) + np.abs(X[1]) + np.abs(X[2])) < 1e-9 * scale)
+        fixed.append(3 * origin + 2)
+        constraints = Constraints(self.assembler.n_u, np.unique(np.concatenate(fixed)))
+        self.problem = FEProblem(self.assembler, regions, self.load, constraints, extra)
+        self.problem.total_energy = self.total_energy
+        # top-surface grid (z = t): Q2 nodes on a (2 nx + 1) x (2 ny + 1) lattice
+        on_top = np.flatnonzero(np.abs(X[2] - self.t) < 1e-9 * self.t)
+        xs, ys = np.unique(np.round(X[0, on_top], 12)), np.unique(np.round(X[1, on_top], 12))
+        ix = np.searchsorted(xs, np.round(X[0, on_top], 12))
+        iy = np.searchsorted(ys, np.round(X[1, on_top], 12))
+        self.top_grid = np.full((xs.size, ys.size), -1, dtype=int)
+        self.top_grid[ix, iy] = on_top
+        if np.any(self.top_grid < 0):
+            raise RuntimeError("top-surface node grid is incomplete")
+        self.grid_x, self.grid_y = xs, ys
+
+    # ------------------------------------------------------------------ measurements
+    def top_positions(self, full: np.ndarray) -> np.ndarray:
+        """Deformed positions (nx, ny, 3) of the top-surface grid."""
+        X = self.assembler.basis.doflocs.T
+        u = full[: self.assembler.n_u].reshape(-1, 3)
+        return (X + u)[self.top_grid]
+
+    def curvatures(self, full: np.ndarray) -> dict[str, float]:
+        """Centre and mean curvatures (1/m, positive convex toward the film) and height range."""
+        x = self.top_positions(full)
+        kxx, kyy = surface_curvatures(x, self.grid_x[1] - self.grid_x[0],
+                                      self.grid_y[1] - self.grid_y[0])
+        kxx, kyy = smooth(kxx), smooth(kyy)
+        # the interior: a free-edge strip one plate thickness wide is left out (the film's end
+        # loads the edge by a concentrated couple: a local kink that grows as the mesh is refined)
+        inside_x = self.grid_x <= max(0.5 * self.length - self.t, 0.25 * self.length) + 1e-12
+        inside_y = self.grid_y <= max(0.5 * self.width - self.t, 0.25 * self.width) + 1e-12
+        weights = np.outer(_trapezoid(inside_x.sum()), _trapezoid(inside_y.sum()))
+        weights /= weights.sum()
+        interior = np.ix_(inside_x, inside_y)
+        height = float(x[..., 2].max() - x[..., 2].min())
+        return {"curvature_parallel": float(kxx[0, 0]),
+                "curvature_perpendicular": float(kyy[0, 0]),
+                "curvature_parallel_mean": float(np.sum(weights * kxx[interior])),
+                "curvature_perpendicular_mean": float(np.sum(weights * kyy[interior])),
+                "curvature_parallel_edge": float(kxx[0, -1]),
+                "curvature_perpendicular_edge": float(kyy[-1, 0]),
+                "height": height}
+
+    def total_energy(self, state: np.ndarray, load_parameter: float) -> float:
+        """Stored energy of the quarter plate (LCE + film), J.  The LCE part is the mixed
+        functional at the state's pressures, which equals the elastic energy at equilibrium."""
+        energy = self.problem.energy(state, load_parameter)
+        if self.membrane is not None:
+            full = self.problem.full_state(state, load_parameter)
+            energy += self.membrane.energy(full)
+        return energy
+
+    def natural(self, load_parameter: float) -> dict[str, float]:
+        """Lamination-theory (small strain) and finite-strain natural curvatures of the film."""
+        case = self.case
+        G = self.load.eigen_stretch_at(load_parameter)
+        eps_par, eps_perp = theory.eigen_strains(G)
+        if abs(eps_par) < 1e-12:
+            return {"laminate": (0.0, 0.0), "finite": (0.0, 0.0), "eigen_strain": (0.0, 0.0)}
+        small = theory.natural_curvature_small_strain(
+            self.t, case.lce.E, case.film.thickness, case.film.E, case.film.nu,
+            eps_par, eps_perp)
+        finite = theory.natural_curvature_finite_strain(
+            self.t, shear_modulus(case.lce.E, 0.5), case.film.thickness, case.film.E,
+            case.film.nu, G)["kappa"]
+        return {"laminate": small, "finite": finite, "eigen_strain": (eps_par, eps_perp)}
+
+
+def smooth(values: np.ndarray) -> np.ndarray:
+    """The (1/4, 1/2, 1/4) filter along both grid axes (mirrored at index 0, one-sided at the
+    far edge).  Second differences on the Q2 node lattice alternate between vertex and
+    mid-side nodes by ~2 % whatever the mesh (measured: 69.6/68.6 at h, 69.8/68.4 at h/2);
+    the filtered value is mesh independent (69.1 at both)."""
+    out = values.astype(float).copy()
+    for axis in (0, 1):
+        v = np.moveaxis(out, axis, 0)
+        padded = np.concatenate([v[1:2], v, v[-1:]], axis=0)
+        v = 0.25 * padded[:-2] + 0.5 * padded[1:-1] + 0.25 * padded[2:]
+        out = np.moveaxis(v, 0, axis)
+    return out
+
+
+def _trapezoid(n: int) -> np.ndarray:
+    w = np.ones(n)
+    w[0] = w[-1] = 0.5
+    return w
+
+
+def _derivatives(x: np.ndarray, spacing: float, axis: int) -> tuple[np.ndarray, np.ndarray]:
+    """First and second derivatives along ``axis`` of grid positions (nx, ny, 3), mirrored
+    across the symmetry plane at index 0 (component ``axis`` changes sign), one-sided
+    (second order) at the free edge."""
+    x = np.moveaxis(x, axis, 0)
+    mirror = x[1].copy()
+    mirror[..., axis] *= -1.0
+    padded = np.concatenate([mirror[None], x], axis=0)
+    d1 = np.empty_like(x)
+    d2 = np.empty_like(x)
+    d1[:-1] = (padded[2:] - padded[:-2]) / (2 * spacing)
+    d2[:-1] = (padded[2:] - 2 * padded[1:-1] + padded[:-2]) / spacing**2
+    d1[-1] = (3 * x[-1] - 4 * x[-2] + x[-3]) / (2 * spacing)
+    d2[-1] = (2 * x[-1] - 5 * x[-2] + 4 * x[-3] - x[-4]) / spacing**2
+    return np.moveaxis(d1, 0, axis), np.moveaxis(d2, 0, axis)
+
+
+def surface_curvatures(x: np.ndarray, dx: float, dy: float) -> tuple[np.ndarray, np.ndarray]:
+    """Normal curvatures along the deformed X and Y grid lines, kappa = -n.x_,aa/|x_,a|^2
+    (positive convex toward +z), of a quarter surface grid (nx, ny, 3) with symmetry planes at
+    index 0 of both axes."""
+    a1, a11 = _derivatives(x, dx, 0)
+    a2, a22 = _derivatives(x, dy, 1)
+    n = np.cross(a1, a2)
+    n /= np.linalg.norm(n, axis=-1, keepdims=True)
+    kxx = -np.einsum("xyi,xyi->xy", n, a11) / np.einsum("xyi,xyi->xy", a1, a1)
+    kyy = -np.einsum("xyi,xyi->xy", n, a22) / np.einsum("xyi,xyi->xy", a2, a2)
+    return kxx, kyy
+
+
+def classify(values: dict[str, float], natural: tuple[float, float], thickness: float) -> int:
+    """The shape code of the rule in the module docstring."""
+    if values["height"] < FLAT_HEIGHT * thickness or natural[0] == 0.0:
+        return 0
+    k_par, k_perp = values["curvature_parallel_mean"], values["curvature_perpendicular_mean"]
+    if (k_par * k_perp < 0 and abs(k_perp) >= HALF * abs(natural[1])
+            and abs(k_par) >= HALF * abs(natural[0])):
+        return 1
+    return 2 if abs(k_par) >= abs(k_perp) else 3
+
+
+def shape_name(code: int) -> str:
+    return SHAPES[int(code)]
+
+
+# ----------------------------------------------------------------------------- scene API
+def build(case) -> Scene:
+    plate = Plate(case)
+    points, cells, cell_type = output_mesh(plate.mesh)
+    return Scene("bilayer", plate.problem, plate.load, points, cells, cell_type,
+                 info={"plate": plate, "problems": [plate.problem],
+                       "mesh": {"divisions": plate.counts, "film_model": case.film.model,
+                                "symmetry": "quarter"}})
+
+
+def _newton_options(case) -> dict:
+    a = case.analysis
+    return {"rtol": a.rtol, "atol": a.atol, "max_iterations": a.max_newton_iterations}
+
+
+def path_values(plate: Plate, state: np.ndarray, s: float) -> dict[str, float]:
+    """Everything recorded per step: curvatures, natural curvatures, shape, film strain."""
+    full = plate.problem.full_state(state, s)
+    values = plate.curvatures(full)
+    natural = plate.natural(s)
+    values["curvature_parallel_laminate"] = natural["laminate"][0]
+    values["curvature_perpendicular_laminate"] = natural["laminate"][1]
+    values["curvature_parallel_finite_strain"] = natural["finite"][0]
+    values["curvature_perpendicular_finite_strain"] = natural["finite"][1]
+    values["eigen_strain_parallel"], values["eigen_strain_perpendicular"] = \
+        natural["eigen_strain"]
+    values["shape_code"] = float(classify(values, natural["finite"], plate.t))
+    finite_perp = natural["finite"][1]
+    values["perpendicular_fraction"] = (values["curvature_perpendicular_mean"] / finite_perp
+                                        if finite_perp else math.nan)
+    if plate.membrane is not None:
+        low, high = plate.membrane.strain_range(full)
+        values["film_strain_min"], values["film_strain_max"] = low, high
+    values["energy"] = plate.total_energy(state, s)
+    return values
+
+
+def heating_targets(case, load) -> list[float]:
+    """Load parameters of the report temperatures inside the heating range, then 1."""
+    T0, T1 = case.temperature.reference, case.temperature.final
+    low, high = min(T0, T1), max(T0, T1)
+    targets = sorted({load.load_parameter_at(T) for T in case.study.report_temperatures
+                      if low < T < high and T < case.lce.T_NI})
+    return [s for s in targets if 0.0 < s < 1.0 - 1e-9] + [1.0]
+
+
+def follow_heating(plate: Plate, case, callback, monitor=None) -> dict:
+    """Load control through the report temperatures to the final one.  Returns the states at
+    the targets {load_parameter: state}."""
+    from lce_cli.solver.continuation import load_control
+
+    problem = plate.problem
+    step_size = 1.0 / case.temperature.steps
+    state, s0 = problem.initial_state(), 0.0
+    states, offset = {}, {"steps": 0, "first": True}
+
+    def shifted(step, s, x, info):
+        if step == 0 and not offset["first"]:
+            return
+        offset["first"] = False
+        if monitor is not None:
+            monitor(step, s, x, info)
+        callback(offset["steps"] + step, s, x, info)
+
+    for target in heating_targets(case, plate.load):
+        result = load_control(problem, state, s0, target, initial_step=min(step_size,
+                              target - s0), min_step=case.analysis.min_step, max_step=step_size,
+                              callback=shifted, newton_options=_newton_options(case),
+                              keep_states=False)
+        offset["steps"] += result.steps
+        state, s0 = result.final_state, target
+        states[target] = state.copy()
+    return states
+
+
+class EigenTracker:
+    """Lowest eigenvalues of the tangent at every converged step; first sign change kept."""
+
+    def __init__(self, problem, count: int):
+        from lce_cli.solver.stability import stability_mass
+
+        self.problem, self.count = problem, count
+        self.mass = stability_mass(problem)
+        self.rows: list[tuple[float, ...]] = []
+        self.bracket = None
+        self._previous = None
+        self.seconds = 0.0
+
+    def __call__(self, step, s, state, info=None):
+        from lce_cli.solver.stability import lowest_eigenpairs
+
+        started = time.perf_counter()
+        values, _ = lowest_eigenpairs(self.problem.tangent(state, s), self.mass, self.count)
+        self.seconds += time.perf_counter() - started
+        if self.rows and self.bracket is None and self.rows[-1][1] * values[0] <= 0:
+            self.bracket = ([(self._previous[0], self._previous[1]), (s, state.copy())],
+                            (self.rows[-1][1], float(values[0])))
+        self.rows.append((float(s), *map(float, values)))
+        self._previous = (float(s), state.copy())
+        if info is not None:
+            info["lowest_eigenvalue"] = float(values[0])
+        return values
+
+
+def analyse(scene: Scene, case, recorder) -> SceneResult:
+    plate: Plate = scene.info["plate"]
+    problem, load = plate.problem, plate.load
+    timing: dict[str, float] = {}
+    tracker = EigenTracker(problem, case.study.eigenvalues) if case.analysis.stability else None
+    rows: list[dict] = []
+    last = {}
+
+    def callback(step, s, state, info):
+        values = path_values(plate, state, s)
+        if tracker is not None and tracker.rows and tracker.rows[-1][0] == s:
+            values["lowest_eigenvalue"] = tracker.rows[-1][1]
+            values["eigenvalue_ratio"] = tracker.rows[-1][1] / tracker.rows[0][1]
+        rows.append({"load_parameter": s, "temperature": load.temperature_at(s), **values})
+        recorder.record(step, s, state, values, info)
+        last["state"], last["s"] = state, s
+
+    started = time.perf_counter()
+    states = follow_heating(plate, case, callback, tracker)
+    timing["heating_path"] = time.perf_counter() - started
+
+    quantities, units, reference = {}, {}, {}
+    extra: dict = {"paper": PAPER, "divisions": plate.counts, "film_model": case.film.model,
+                   "length": plate.length, "width": plate.width,
+                   "aspect_ratio": plate.length / plate.width,
+                   "shape_rule": "flat: height < 1 % of t; saddle: mean curvatures of "
+                                 "opposite sign, each >= 1/2 of its natural (finite-strain) "
+                                 "value; else cylinder along the larger mean curvature",
+                   "curvature_surface": "top (film) surface, positive convex toward the film"}
+    by_s = {row["load_parameter"]: row for row in rows}
+    final = by_s[1.0]
+    names = ["curvature_parallel", "curvature_perpendicular", "curvature_parallel_mean",
+             "curvature_perpendicular_mean"]
+    for name in names:
+        quantities[name] = final[name]
+        units[name] = "1/m"
+    quantities["shape_code"] = final["shape_code"]
+    units["shape_code"] = "1"
+    quantities["perpendicular_fraction"] = final["perpendicular_fraction"]
+    units["perpendicular_fraction"] = "1"
+    quantities["curvature_ratio"] = final["curvature_perpendicular_mean"] / \
+        final["curvature_parallel_mean"] if final["curvature_parallel_mean"] else math.nan
+    units["curvature_ratio"] = "1"
+    for key in ("parallel", "perpendicular"):
+        reference[f"curvature_{key}"] = final[f"curvature_{key}_finite_strain"]
+        reference[f"curvature_{key}_mean"] = final[f"curvature_{key}_finite_strain"]
+        quantities[f"curvature_{key}_laminate"] = final[f"curvature_{key}_laminate"]
+        quantities[f"curvature_{key}_finite_strain"] = final[f"curvature_{key}_finite_strain"]
+        units[f"curvature_{key}_laminate"] = units[f"curvature_{key}_finite_strain"] = "1/m"
+    extra["shape"] = shape_name(final["shape_code"])
+    extra["shape_axis"] = SHAPE_AXES[int(final["shape_code"])]
+    shapes = {}
+    for s in states:
+        row = by_s[s]
+        T = round(load.temperature_at(s), 6)
+        tag = f"{T:g}".replace(".", "p")
+        for name in names + ["shape_code", "perpendicular_fraction",
+                             "curvature_parallel_finite_strain",
+                             "curvature_perpendicular_finite_strain",
+                             "curvature_parallel_laminate", "curvature_perpendicular_laminate"]:
+            quantities[f"{name}_{tag}"] = row[name]
+            units[f"{name}_{tag}"] = units.get(name, "1/m" if "curvature" in name else "1")
+        shapes[f"{T:g}"] = shape_name(row["shape_code"])
+    extra["shapes"] = shapes
+
+    if tracker is not None:
+        table = np.array(tracker.rows)
+        recorder.writer.write_array("eigenvalues", table,
+                                    {"columns": "load_parameter " + " ".join(
+                                        f"mu_{i}" for i in range(table.shape[1] - 1))})
+        quantities["lowest_eigenvalue_min_ratio"] = float(table[:, 1].min() / table[0, 1])
+        units["lowest_eigenvalue_min_ratio"] = "1"
+        crossing = None
+        if tracker.bracket is not None:
+            from lce_cli.solver.stability import locate_critical
+
+            points, mus = tracker.bracket
+            critical = locate_critical(problem, points, eigenvalues=mus,
+                                       newton_options=_newton_options(case))
+            crossing = {"load_parameter": critical.load_parameter,
+                        "temperature": load.temperature_at(critical.load_parameter),
+                        "eigenvalue": critical.eigenvalue}
+            u = _mode_displacement(problem, critical.mode)
+            recorder.writer.write_mode(0, {"displacement": u}, crossing)
+        extra["stability"] = {
+            "crossing": crossing,
+            "transition": "bifurcation" if crossing else "smooth (no eigenvalue crossing)",
+            "eigensolve_seconds": tracker.seconds,
+            "lowest_eigenvalue_first": float(table[0, 1]),
+            "lowest_eigenvalue_last": float(table[-1, 1]),
+            "min_ratio": quantities["lowest_eigenvalue_min_ratio"],
+        }
+        quantities["eigenvalue_crossings"] = 0.0 if crossing is None else 1.0
+        units["eigenvalue_crossings"] = "1"
+
+    if case.study.competing_shape:
+        started = time.perf_counter()
+        competing = competing_shape(plate, case, states[1.0], final)
+        timing["competing_shape"] = time.perf_counter() - started
+        extra["competing_shape"] = competing
+        quantities["competing_same_state"] = float(competing["same_state"])
+        units["competing_same_state"] = "1"
+    extra["stage_seconds"] = timing
+    return SceneResult(quantities, units, reference, extra)
+
+
+def _mode_displacement(problem, mode: np.ndarray) -> np.ndarray:
+    full = np.zeros(problem.assembler.size)
+    mapped = problem._mapped
+    full[mapped] = mode[problem.mapping[mapped]]
+    u = full[: problem.assembler.n_u].reshape(-1, 3)
+    return u[problem.assembler.basis.nodal_dofs[0]]
+
+
+# ----------------------------------------------------------------------------- competing shape
+def cylinder_state(plate: Plate, curvature: float, axis: int, s: float) -> np.ndarray:
+    """Free unknowns of the exact cylindrical bending (curvature of the top surface, signed,
+    positive convex toward the film) about the in-plane axis normal to ``axis`` (axis 1: curved
+    across the director)."""
+    problem = plate.problem
+    X = plate.assembler.basis.doflocs
+    u = np.zeros((3, X.shape[1]))
+    if curvature != 0.0:
+        R = 1.0 / curvature
+        r = R + (X[2] - plate.t)
+        phi = X[axis] / R
+        u[axis] = r * np.sin(phi) - X[axis]
+        u[2] = plate.t - R + r * np.cos(phi) - X[2]
+    full = np.zeros(plate.assembler.size)
+    full[: plate.assembler.n_u] = u.T.ravel()
+    state = np.zeros(problem.size)
+    free = problem.mapping[: plate.assembler.n_u]
+    keep = free >= 0
+    state[free[keep]] = full[: plate.assembler.n_u][keep]
+    return state
+
+
+def relax(problem, state: np.ndarray, s: float, *, max_iterations: int = 200,
+          rtol: float = 1e-9, damping: float | None = None) -> tuple[np.ndarray, dict]:
+    """Pseudo-transient continuation to an equilibrium: (K + c M) dx = -R with c = c0 |R|/|R0|
+    (switched evolution relaxation), each step capped at a tenth of the plate thickness."""
+    from lce_cli.solver import linear
+    from lce_cli.solver.newton import problem_norm, reference_norm
+
+    norm = problem_norm(problem)
+    mass = problem.mass()
+    R = problem.residual(state, s)
+    r0 = norm(R)
+    reference = reference_norm(problem, state, s, R)
+    K = problem.tangent(state, s)
+    if damping is None:
+        diag_k = np.abs(K.diagonal())
+        diag_m = np.abs(mass.diagonal())
+        active = diag_m > 0
+        damping = 0.1 * float(np.median(diag_k[active] / diag_m[active]))
+    cap = 0.1 * getattr(problem, "_plate_thickness", 1.0)
+    history = [r0]
+    for iteration in range(max_iterations):
+        if history[-1] <= rtol * reference:
+            return state, {"iterations": iteration, "converged": True, "residuals": history}
+        c = damping * min(1.0, history[-1] / r0)
+        step = linear.factorize(sp.csr_matrix(K + c * mass))(-R)
+        biggest = np.abs(step[: problem.n_free_displacement]).max()
+        if biggest > cap:
+            step *= cap / biggest
+        state = state + step
+        R = problem.residual(state, s)
+        history.append(norm(R))
+        if not np.isfinite(history[-1]):
+            break
+        K = problem.tangent(state, s)
+    return state, {"iterations": max_iterations, "converged": False, "residuals": history}
+
+
+def competing_shape(plate: Plate, case, path_state: np.ndarray, path_values_final: dict) -> dict:
+    """Start from a cylinder curved across the director at the final temperature, relax, and
+    compare with the heating path's final state (module docstring)."""
+    from lce_cli.solver.stability import lowest_eigenpairs
+
+    problem = plate.problem
+    problem._plate_thickness = plate.t
+    natural = plate.natural(1.0)["finite"]
+    start = cylinder_state(plate, natural[1], 1, 1.0)
+    start_values = plate.curvatures(problem.full_state(start, 1.0))
+    state, info = relax(problem, start, 1.0)
+    values = path_values(plate, state, 1.0)
+    mu, mode = lowest_eigenpairs(problem.tangent(state, 1.0), problem.mass(), 1)
+    pushes = 0
+    while mu[0] < 0 and pushes < 3:  # an unstable equilibrium: push along its mode, relax
+        amplitude = 0.05 * plate.t / max(np.abs(mode[: problem.n_free_displacement, 0]).max(),
+                                         1e-300)
+        state, info = relax(problem, state + amplitude * mode[:, 0], 1.0)
+        values = path_values(plate, state, 1.0)
+        mu, mode = lowest_eigenpairs(problem.tangent(state, 1.0), problem.mass(), 1)
+        pushes += 1
+    difference = max(abs(values[k] - path_values_final[k]) / max(abs(path_values_final[k]),
+                                                                 1e-300)
+                     for k in ("curvature_parallel_mean", "curvature_perpendicular_mean"))
+    return {"start": {k: start_values[k] for k in ("curvature_parallel_mean",
+                                                   "curvature_perpendicular_mean")},
+            "end": {k: values[k] for k in ("curvature_parallel", "curvature_perpendicular",
+                                           "curvature_parallel_mean",
+                                           "curvature_perpendicular_mean", "energy")},
+            "end_shape": shape_name(values["shape_code"]),
+            "end_axis": SHAPE_AXES[int(values["shape_code"])],
+            "lowest_eigenvalue": float(mu[0]), "pushes": pushes,
+            "relaxation_iterations": info["iterations"], "converged": info["converged"],
+            "path_energy": path_values_final["energy"],
+            "relative_difference_to_path": difference, "same_state": bool(difference < 1e-3)}
