@@ -1,0 +1,204 @@
+"""Bilayer plots (paper Fig. 6): deformed plates, curvatures vs temperature, and from a sweep
+the shape diagram (rows 30/70/80 degC, columns plate size / aspect ratio) and curvature vs size.
+
+Agg ``Figure`` objects only (never pyplot).  The quarter model is mirrored to the full plate.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from lce_cli.post.plots import _figure, _save, plotter
+from lce_cli.results.reader import Results, read_results
+
+
+def full_plate_surface(points: np.ndarray, displacement: np.ndarray, top: float):
+    """Grids (X, Y, Z deformed, w) of the top surface mirrored to the full plate."""
+    on_top = np.abs(points[:, 2] - top) < 1e-9 * max(1.0, abs(top)) + 1e-12
+    P, U = points[on_top], displacement[on_top]
+    xs, ys = np.unique(np.round(P[:, 0], 12)), np.unique(np.round(P[:, 1], 12))
+    ix = np.searchsorted(xs, np.round(P[:, 0], 12))
+    iy = np.searchsorted(ys, np.round(P[:, 1], 12))
+    grid = np.zeros((xs.size, ys.size, 3))
+    grid[ix, iy] = P + U
+    # mirror: x -> -x (index reversed, skipping the symmetry line), then y
+    mx = grid[:0:-1].copy()
+    mx[..., 0] *= -1
+    grid = np.concatenate([mx, grid], axis=0)
+    my = grid[:, :0:-1].copy()
+    my[..., 1] *= -1
+    grid = np.concatenate([my, grid], axis=1)
+    w = grid[..., 2] - grid[grid.shape[0] // 2, grid.shape[1] // 2, 2]
+    return grid[..., 0], grid[..., 1], grid[..., 2], w
+
+
+def _plate_axes(figure, position, X, Y, Z, W, title):
+    from matplotlib import cm
+
+    ax = figure.add_subplot(*position, projection="3d")
+    span = float(np.ptp(W)) or 1.0
+    colours = cm.viridis((W - W.min()) / span)
+    ax.plot_surface(X * 1e3, Y * 1e3, Z * 1e3, facecolors=colours, linewidth=0,
+                    antialiased=True, shade=False)
+    ax.set_title(title, fontsize=8)
+    ax.set_xlabel("x (mm)", fontsize=7)
+    ax.set_ylabel("y (mm)", fontsize=7)
+    ax.set_zlabel("z (mm)", fontsize=7)
+    extent = max(np.ptp(X), np.ptp(Y)) * 1e3 / 2
+    cx, cy, cz = (np.mean(X) * 1e3, np.mean(Y) * 1e3, np.mean(Z) * 1e3)
+    ax.set_xlim(cx - extent, cx + extent)
+    ax.set_ylim(cy - extent, cy + extent)
+    ax.set_zlim(cz - extent, cz + extent)
+    ax.tick_params(labelsize=6)
+    return ax
+
+
+@plotter("bilayer")
+def bilayer(results: Results, out_dir: Path) -> list[Path]:
+    out_dir = Path(out_dir)
+    files = []
+    path = results.path
+    T = np.asarray(path["temperature"])
+    figure = _figure(figsize=(6.4, 4.2))
+    ax = figure.add_subplot(1, 1, 1)
+    for name, style, label in (("curvature_parallel", "C0-", "κ∥ centre"),
+                               ("curvature_parallel_mean", "C0--", "κ∥ mean"),
+                               ("curvature_perpendicular", "C1-", "κ⊥ centre"),
+                               ("curvature_perpendicular_mean", "C1--", "κ⊥ mean"),
+                               ("curvature_parallel_finite_strain", "k:",
+                                "natural (finite strain)"),
+                               ("curvature_perpendicular_finite_strain", "k:", None),
+                               ("curvature_parallel_laminate", "0.6", "A–B–D (small strain)"),
+                               ("curvature_perpendicular_laminate", "0.6", None)):
+        if name in path:
+            ax.plot(T, np.asarray(path[name]) * 1e-3, style, label=label)
+    ax.set_xlabel("temperature (°C)")
+    ax.set_ylabel("curvature (1/mm), + convex toward the film")
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3)
+    files.append(_save(figure, out_dir / "curvature_vs_temperature.png"))
+
+    steps = sorted(int(k) for k in results.steps) if results.steps else []
+    if steps:
+        case = results.case
+        top = float(case["geometry"]["thickness"])
+        picks = sorted({steps[len(steps) // 2], steps[-1]})
+        figure = _figure(figsize=(4.0 * len(picks), 3.8))
+        for i, k in enumerate(picks):
+            u = results.step_fields(k)["displacement"]
+            X, Y, Z, W = full_plate_surface(results.points, np.asarray(u), top)
+            _plate_axes(figure, (1, len(picks), i + 1), X, Y, Z, W,
+                        f"T = {T[min(k, T.size - 1)]:.1f} °C, colour: w")
+        files.append(_save(figure, out_dir / "deformed_plate.png"))
+    return files
+
+
+# ----------------------------------------------------------------------------- sweeps
+def read_sweep(sweep_dir: str | Path) -> list[dict]:
+    """One record per ok point of a bilayer sweep: length, width, aspect ratio, and the path
+    (temperature, curvatures, shape codes) read from its results.h5."""
+    records = []
+    for folder in sorted(Path(sweep_dir).glob("point_*")):
+        summary_file = folder / "summary.json"
+        if not summary_file.exists():
+            continue
+        summary = json.loads(summary_file.read_text())
+        if summary.get("status") != "ok" or summary.get("scene") != "bilayer":
+            continue
+        results = read_results(folder)
+        records.append({"folder": folder, "length": summary["length"],
+                        "width": summary["width"], "aspect_ratio": summary["aspect_ratio"],
+                        "summary": summary,
+                        "path": {k: np.asarray(v) for k, v in results.path.items()},
+                        "points": results.points, "results": results})
+    return records
+
+
+def _at_temperature(record: dict, T: float) -> int:
+    temperature = record["path"]["temperature"]
+    return int(np.argmin(np.abs(temperature - T)))
+
+
+def transition_size(records: list[dict], temperature: float, aspect_ratio: float = 1.0,
+                    fraction: float = 0.5) -> float:
+    """Length at which the mean transverse curvature falls to ``fraction`` of its natural
+    (finite-strain) value, interpolated in log(length); nan if not bracketed."""
+    rows = sorted((r["length"],
+                   r["path"]["perpendicular_fraction"][_at_temperature(r, temperature)])
+                  for r in records if abs(r["aspect_ratio"] - aspect_ratio) < 1e-6)
+    for (L0, f0), (L1, f1) in zip(rows, rows[1:], strict=False):
+        if (f0 - fraction) * (f1 - fraction) <= 0 and f0 != f1:
+            t = (fraction - f0) / (f1 - f0)
+            return float(np.exp(np.log(L0) + t * (np.log(L1) - np.log(L0))))
+    return float("nan")
+
+
+def shape_diagram(sweep_dir: str | Path, out: str | Path | None = None,
+                  temperatures=(30.0, 70.0, 80.0)) -> Path:
+    """Fig. 6: rows = temperatures, columns = points (sorted by aspect ratio then length),
+    each the deformed full plate coloured by w with its shape and mean curvatures."""
+    from lce_cli.scenes.bilayer import SHAPES
+
+    records = sorted(read_sweep(sweep_dir), key=lambda r: (r["aspect_ratio"], r["length"]))
+    if not records:
+        raise ValueError(f"no completed bilayer points in {sweep_dir}")
+    n = len(records)
+    figure = _figure(figsize=(1.9 * n, 1.9 * len(temperatures) + 0.4))
+    for row, T in enumerate(temperatures):
+        for col, record in enumerate(records):
+            k = _at_temperature(record, T)
+            results = record["results"]
+            top = float(results.case["geometry"]["thickness"])
+            u = np.asarray(results.step_fields(results.steps[k])["displacement"])
+            X, Y, Z, W = full_plate_surface(record["points"], u, top)
+            p = record["path"]
+            code = int(p["shape_code"][k])
+            title = (f"{record['length'] * 1e3:g}×{record['width'] * 1e3:g} mm, "
+                     f"{p['temperature'][k]:.0f} °C\n{SHAPES[code]} κ∥ "
+                     f"{p['curvature_parallel_mean'][k] * 1e-3:.2f} κ⊥ "
+                     f"{p['curvature_perpendicular_mean'][k] * 1e-3:.2f} /mm")
+            ax = _plate_axes(figure, (len(temperatures), n, row * n + col + 1), X, Y, Z, W,
+                             title)
+            ax.set_axis_off()
+    target = Path(out) if out else Path(sweep_dir) / "shape_diagram.png"
+    return _save(figure, target)
+
+
+def curvature_vs_size(sweep_dir: str | Path, out: str | Path | None = None,
+                      temperatures=(70.0, 80.0)) -> Path:
+    """Mean curvatures vs plate length (one line per aspect ratio and temperature), with the
+    natural (finite-strain) values and the half-value transition sizes of the squares."""
+    records = read_sweep(sweep_dir)
+    figure = _figure(figsize=(6.4, 4.4))
+    ax = figure.add_subplot(1, 1, 1)
+    ratios = sorted({round(r["aspect_ratio"], 6) for r in records})
+    for i, T in enumerate(temperatures):
+        for j, ratio in enumerate(ratios):
+            rows = sorted((r["length"],
+                           r["path"]["curvature_parallel_mean"][_at_temperature(r, T)],
+                           r["path"]["curvature_perpendicular_mean"][_at_temperature(r, T)])
+                          for r in records if abs(r["aspect_ratio"] - ratio) < 1e-6)
+            L, kp, kq = (np.array(c) for c in zip(*rows, strict=True))
+            style = ["-", "--", ":", "-."][j % 4]
+            ax.plot(L * 1e3, kp * 1e-3, f"C{2 * i}{style}", marker="o", ms=3,
+                    label=f"κ∥ {T:g} °C, L/W = {ratio:g}")
+            ax.plot(L * 1e3, kq * 1e-3, f"C{2 * i + 1}{style}", marker="s", ms=3,
+                    label=f"κ⊥ {T:g} °C, L/W = {ratio:g}")
+        size = transition_size(records, T)
+        if np.isfinite(size):
+            ax.axvline(size * 1e3, color=f"C{2 * i + 1}", lw=0.8, alpha=0.6)
+    ax.axhline(0.0, color="k", lw=0.5)
+    ax.set_xscale("log")
+    ax.set_xlabel("plate length along the director (mm)")
+    ax.set_ylabel("mean curvature (1/mm)")
+    ax.legend(fontsize=6, ncol=2)
+    ax.grid(alpha=0.3)
+    target = Path(out) if out else Path(sweep_dir) / "curvature_vs_size.png"
+    return _save(figure, target)
+
+
+__all__ = ["bilayer", "curvature_vs_size", "full_plate_surface", "read_sweep", "shape_diagram",
+           "transition_size"]
