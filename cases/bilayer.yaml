@@ -1,0 +1,39 @@
+# LCE/polystyrene bilayer (paper Fig. 6): a free LCE plate with a 986 nm film on top, heated
+# from 30 degC.  The LCE contracts along its director (x) and stretches across it; the film
+# (E_f h ~ 37x the plate's membrane stiffness) resists both, so a small plate curls into a
+# saddle (convex toward the film along n, concave across it; lamination theory kappa ~
+# 1.5 eps*/t_s) and a larger one toward a cylinder curved along n.
+#
+# Quarter plate (symmetry planes x = 0, y = 0, one point's u_z fixed), mixed Q2/P1disc LCE,
+# the film as a Saint-Venant-Kirchhoff membrane on the top face.  Curvatures (1/m) on the
+# film surface, positive convex toward the film; shape rule in lce_cli/scenes/bilayer.py.
+scene: bilayer
+lce:
+  E: 0.24 MPa             # incompressible (nu = 0.5)
+  director: [1, 0, 0]     # in-plane, along the length
+  convention: multiplicative
+temperature:
+  reference: 30.0         # degC: flat and stress free
+  final: 80.0
+  steps: 20
+geometry:
+  length: 2 mm            # along the director (lce sweep --param geometry.length)
+  width: 2 mm             # across it (or aspect_ratio: length/width)
+  thickness: 0.36 mm
+film:
+  thickness: 986 nm
+  E: 3.25 GPa
+  nu: 0.32
+  model: membrane         # or resolved (Q2 layer, verification only: ~10x slower)
+mesh:
+  element_size: 0.25 mm   # in-plane; mesh-scale wrinkling of the membrane (no bending
+                          # stiffness) appears at film strains ~0.3 % with 0.125 mm elements
+  thickness_elements: 2
+analysis:
+  rtol: 1.0e-5            # residual floor ~1e-6 of the load force (stiff film)
+  stability: true         # lowest tangent eigenvalues at every step
+study:
+  report_temperatures: [70, 80]
+  competing_shape: false  # true: start from a cylinder across the director at 80 degC
+output:
+  fields: [displacement]

@@ -1,0 +1,34 @@
+"""Regression of cases/bilayer.yaml on a coarse, short run (seconds): it runs end to end,
+writes the path quantities, and the shape is a saddle that has started to close."""
+
+import json
+from pathlib import Path
+
+import pytest
+
+from lce_cli.pipeline import run_case
+
+CASE = Path(__file__).resolve().parents[2] / "cases" / "bilayer.yaml"
+
+
+@pytest.fixture(scope="module")
+def summary(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bilayer")
+    run_case(CASE, out, overrides=["geometry.length=1.5mm", "geometry.width=1.5mm",
+                                   "temperature.final=50", "study.report_temperatures=[40]",
+                                   "temperature.steps=4", "output.xdmf=false"])
+    return json.loads((out / "summary.json").read_text()), out
+
+
+def test_bilayer_case_runs_and_reports(summary):
+    data, out = summary
+    q = data["quantities"]
+    assert data["status"] == "ok" and data["shape"] == "saddle" and q["shape_code"] == 1
+    assert q["curvature_parallel"] > 0 > q["curvature_perpendicular"]
+    assert q["curvature_parallel"] == pytest.approx(q["curvature_parallel_finite_strain"],
+                                                    rel=0.04)
+    assert q["curvature_ratio"] < 0
+    assert q["eigenvalue_crossings"] == 0
+    assert "curvature_parallel_40" in q and data["shapes"]["40"] == "saddle"
+    assert (out / "curvature_vs_temperature.png").exists()
+    assert (out / "deformed_plate.png").exists()
