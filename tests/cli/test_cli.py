@@ -11,6 +11,7 @@ import types
 from pathlib import Path
 
 import pytest
+from _helpers import assert_user_error
 from click.testing import CliRunner
 
 from lce_cli import __version__
@@ -25,16 +26,6 @@ def runner() -> CliRunner:
 
 def invoke(runner: CliRunner, *args: str):
     return runner.invoke(lce, list(args), catch_exceptions=False)
-
-
-def assert_user_error(result, *fragments: str) -> None:
-    assert result.exit_code == 2, result.output
-    assert "Traceback" not in result.output
-    lines = result.stderr.strip().splitlines()
-    assert len(lines) == 1, result.stderr
-    assert lines[0].startswith("lce: error: ")
-    for fragment in fragments:
-        assert fragment in lines[0]
 
 
 @pytest.fixture
