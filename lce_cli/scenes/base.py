@@ -114,7 +114,7 @@ def follow_heating(scene: Scene, case, recorder, quantities: Callable[[np.ndarra
     return load_control(
         scene.problem, scene.problem.initial_state(), 0.0, 1.0,
         initial_step=initial_step, min_step=analysis.min_step, max_step=initial_step * 4,
-        callback=callback, stop=stop, keep_states=False,
+        callback=callback, stop=stop, keep_states=False, max_steps=analysis.max_steps,
         newton_options={"rtol": analysis.rtol, "atol": analysis.atol,
                         "max_iterations": analysis.max_newton_iterations,
                         "reuse_tangent": analysis.reuse_tangent},

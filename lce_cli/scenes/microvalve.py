@@ -388,7 +388,7 @@ def build(case) -> Scene:
 def _path_options(case):
     return dict(initial_step=1.0 / case.temperature.steps, min_step=case.analysis.min_step,
                 max_step=1.0 / case.temperature.steps, newton_options=_newton_options(case),
-                keep_states=False)
+                keep_states=False, max_steps=case.analysis.max_steps)
 
 
 def _follow(case, problem, callback, stop=None):

@@ -85,7 +85,8 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
                  initial_step: float, min_step: float, max_step: float | None = None,
                  callback: Callback | None = None, stop: Stop | None = None,
                  newton_options: dict | None = None, growth_factor: float = 1.5,
-                 quick_iterations: int = 4, keep_states: bool = True) -> PathResult:
+                 quick_iterations: int = 4, keep_states: bool = True,
+                 max_steps: int | None = None) -> PathResult:
     """Increment the load parameter from ``load_start`` to ``load_end``.
 
     Step control: a failed Newton solve (:class:`ConvergenceError`) halves the step and retries
@@ -97,7 +98,9 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
     which costs nothing and is exact on linear paths); for the first step the Euler tangent
     ``-K^{-1} dR/ds`` (one extra factorization) so that even a linear problem converges at once.
 
-    Step sizes are magnitudes; the sign comes from ``load_end - load_start``.
+    Step sizes are magnitudes; the sign comes from ``load_end - load_start``. The path ends
+    at ``load_end`` (status ``completed``), when ``stop`` says so (``stopped``: a quantity
+    threshold such as first contact) or after ``max_steps`` converged steps (``max_steps``).
     """
     if initial_step <= 0 or min_step <= 0:
         raise ValueError("initial_step and min_step must be positive")
@@ -147,6 +150,9 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
                 keep_states, callback)
         if stop is not None and stop(current_load, current_state):
             result.status = "stopped"
+            return result
+        if max_steps is not None and step >= max_steps:
+            result.status = "max_steps"
             return result
         if solved.iterations <= quick_iterations and this_step >= step_size:
             step_size = min(step_size * growth_factor, max_step)

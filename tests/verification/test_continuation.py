@@ -225,3 +225,29 @@ def test_bordered_system_falls_back_when_tangent_is_singular():
     x, y = regular.solve(rhs, rhs_constraint)
     full[:2, :2] = 2.0 * np.eye(2)
     np.testing.assert_allclose(np.append(x, y), np.linalg.solve(full, np.append(rhs, 3.0)))
+
+
+def test_load_control_stops_after_max_steps():
+    """A cubic spring: R(u, s) = u + u^3 - s; max_steps ends the path early with its status."""
+
+    class Cubic:
+        size = 1
+
+        def residual(self, u, s):
+            return np.array([u[0] + u[0] ** 3 - s])
+
+        def tangent(self, u, s):
+            return sp.csr_matrix([[1 + 3 * u[0] ** 2]])
+
+        def load_derivative(self, u, s):
+            return np.array([-1.0])
+
+        def mass(self):
+            return sp.identity(1, format="csr")
+
+    path = load_control(Cubic(), np.zeros(1), 0.0, 1.0, initial_step=0.1, min_step=1e-6,
+                        max_step=0.1, max_steps=3)
+    assert path.status == "max_steps" and path.steps == 3
+    assert path.load_parameters[-1] == pytest.approx(0.3)
+    u = path.final_state[0]
+    assert u + u**3 == pytest.approx(0.3, abs=1e-9)
