@@ -445,14 +445,20 @@ def _follow_buckled(case, problem, callback, critical: dict, mode_u: np.ndarray,
     offset["steps"] += 1
     callback(offset["steps"], s_next, solved.state, {"iterations": solved.iterations,
                                                     "step_size": s_next - s_critical})
-    if s_next < 1.0:
-        offset["steps"] += 0
-        rest = load_control(problem, solved.state, s_next, 1.0,
-                            callback=lambda k, s, x, info: None if k == 0 else shifted(k, s, x,
-                                                                                        info),
-                            **options)
-        return rest
-    return below
+    if s_next >= 1.0:
+        return below
+
+    def after_switch(k, s, x, info):
+        if k > 0:  # point 0 is the branch-switched state, recorded above
+            shifted(k, s, x, info)
+
+    if case.analysis.method == "arclength":  # on the buckled branch, through any limit point
+        from lce_cli.solver.continuation import arclength
+
+        return arclength(problem, solved.state, s_next, load_end=1.0, step_size=step,
+                         callback=after_switch, max_steps=case.analysis.max_steps,
+                         rtol=case.analysis.rtol, atol=case.analysis.atol, keep_states=False)
+    return load_control(problem, solved.state, s_next, 1.0, callback=after_switch, **options)
 
 
 def analyse(scene: Scene, case, recorder) -> SceneResult:

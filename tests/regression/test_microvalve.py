@@ -90,3 +90,15 @@ def test_additive_convention_reproduces_the_paper_euler_estimate(tmp_path):
     assert q["T_critical_euler"] == pytest.approx(_euler_temperature("additive"), abs=1e-6)
     assert abs(q["T_critical_euler"] - 66.1) < 0.1  # the paper's estimate, printed to 0.1 degC
     assert abs(q["T_critical"] - q["T_critical_euler"]) < 0.5
+
+
+def test_arclength_and_load_control_agree(tmp_path):
+    """The buckled branch followed by pseudo-arclength ends where load control ends."""
+    common = ["model=plane_stress", "mesh.refinement=1", "output.plots=false",
+              "output.xdmf=false"]
+    by_load = run_case(CASE, out=tmp_path / "load", overrides=common)["quantities"]
+    by_arc = run_case(CASE, out=tmp_path / "arc",
+                      overrides=[*common, "analysis.method=arclength"])["quantities"]
+    for name in ("max_deflection", "max_deflection_free"):
+        assert by_arc[name] == pytest.approx(by_load[name], rel=1e-4)
+    assert by_arc["T_first_contact"] == pytest.approx(by_load["T_first_contact"], abs=0.01)
