@@ -50,6 +50,8 @@ def unit_director(director) -> np.ndarray:
 
 def eigen_stretch(r, r_ref: float, director, convention: str = "multiplicative") -> np.ndarray:
     """The stress-free stretch tensor G (3x3) at order stretch r relative to the mesh at r_ref."""
+    if not r > 0.0:  # far outside the load range (an arclength corrector wandering off):
+        return np.full((3, 3), np.nan)  # NaN makes Newton fail and the step is cut back
     n = unit_director(director)
     along = np.outer(n, n)
     across = np.eye(3) - along
