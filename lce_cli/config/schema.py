@@ -342,6 +342,13 @@ class BilayerFilm(Film):
         " (compressible neo-Hookean), for verification",
     )
     layers: int = Field(1, ge=1, description="elements through a resolved film (>= 1)")
+    bending: float = Field(
+        0.0,
+        ge=0,
+        description="membrane model: the film's bending stiffness as a multiple of its plate"
+        " modulus D_f = E_f h^3 / (12 (1 - nu^2)) (second differences of the top-surface"
+        " lattice, lce_cli.forms.membrane.GridBending); 0: none",
+    )
 
 
 class BilayerMesh(Mesh):

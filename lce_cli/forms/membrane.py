@@ -163,4 +163,133 @@ class MembraneFilm:
         return float((mean - radius).min()), float((mean + radius).max())
 
 
-__all__ = ["MembraneFilm"]
+class GridBending:
+    """The film's bending energy on a regular node lattice of its surface (quadratic, exact
+    tangent), an ``extra_terms`` object like :class:`MembraneFilm`.
+
+    Energy (plate bending with modulus D = E_f h^3 / (12 (1 - nu^2)) of the film itself):
+
+        W = D/2 sum_nodes A_n [ |x_,11|^2 + |x_,22|^2 + 2 nu x_,11 . x_,22 ]
+            + D/2 sum_cells A_c 2 (1 - nu) |x_,12|^2,
+
+    with x_,aa the central second differences of the deformed positions along the lattice
+    lines and x_,12 the cell's mixed difference.  For a nearly inextensible film (strains
+    < 1 %) |x_,aa| is the normal curvature of the line to O(strain gradient), so W is the
+    Kirchhoff plate energy D/2 (k11^2 + k22^2 + 2 nu k11 k22 + 2 (1 - nu) k12^2) while being
+    quadratic in u (x = X + u, and the second differences of the flat reference lattice
+    vanish): rigid motions cost nothing, the tangent is a constant matrix.  Lattice lines
+    through index 0 may be symmetry planes (``mirror``): the node at -1 is the mirror image of
+    node 1 (the normal component of the mirrored axis changes sign) and the nodes on the plane
+    carry half the area.  Free edges carry no moment: the edge node has no stencil and the
+    last stencil inward covers its half spacing too.
+
+    Parameters: ``grid`` (nx, ny) scalar node numbers (dof = 3 node + component) of a surface
+    z = const, ``spacing`` (dx, dy), ``modulus`` D (N m), ``poisson_ratio``, ``n_u`` (number
+    of displacement dofs), ``mirror`` (bool, bool) for the lines x = X[0], y = Y[0],
+    ``axes`` the in-plane coordinate axes of the grid's two directions.
+    """
+
+    def __init__(self, grid: np.ndarray, spacing, modulus: float, poisson_ratio: float,
+                 n_u: int, mirror=(True, True), axes=(0, 1)):
+        import scipy.sparse as sp
+
+        grid = np.asarray(grid, dtype=np.int64)
+        nx, ny = grid.shape
+        dx, dy = map(float, spacing)
+        self.modulus, self.nu, self.n_u = float(modulus), float(poisson_ratio), int(n_u)
+
+        def second(axis):
+            """Per component c: sparse (nodes_with_stencil, n_u) operator and node weights."""
+            n, h = grid.shape[axis], (dx, dy)[axis]
+            start = 0 if mirror[axis] else 1
+            centres = np.arange(start, n - 1)
+            ops = []
+            other = np.arange(grid.shape[1 - axis])
+            ic, io = np.meshgrid(centres, other, indexing="ij")  # (centres, other)
+            rows = np.arange(ic.size).reshape(ic.shape)
+
+            def node(i):
+                return grid[i, io] if axis == 0 else grid[io, i]
+
+            for c in range(3):
+                r, col, val = [], [], []
+                for offset, coef in ((-1, 1.0), (0, -2.0), (1, 1.0)):
+                    i = ic + offset
+                    sign = np.ones(i.shape)
+                    if offset == -1:
+                        below = i < 0
+                        i = np.abs(i)
+                        if axes[axis] == c:
+                            sign[below] = -1.0
+                    r.append(rows.ravel())
+                    col.append(3 * node(i).ravel() + c)
+                    val.append(coef * sign.ravel() / h**2)
+                ops.append(sp.csr_matrix((np.concatenate(val), (np.concatenate(r),
+                                          np.concatenate(col))), shape=(ic.size, self.n_u)))
+            w_along = np.full(centres.size, h)
+            if mirror[axis]:
+                w_along[0] = 0.5 * h
+            w_along[-1] += 0.5 * h  # the last stencil also covers the half spacing to the edge
+            hy = (dy, dx)[axis]
+            w_across = np.full(other.size, hy)
+            w_across[-1] = 0.5 * hy
+            if mirror[1 - axis]:
+                w_across[0] = 0.5 * hy
+            elif other.size:
+                w_across[0] = 0.5 * hy
+            weights = np.outer(w_along, w_across)
+            return ops, weights, ic, io, dict(zip(centres.tolist(), w_along.tolist(), strict=True))
+
+        ops_x, w_x, ix_c, ix_o, along_x = second(0)
+        ops_y, w_y, iy_c, iy_o, along_y = second(1)
+        D, nu = self.modulus, self.nu
+        K = sp.csr_matrix((self.n_u, self.n_u))
+        Wx, Wy = sp.diags(w_x.ravel()), sp.diags(w_y.ravel())
+        # the nu coupling at nodes where both stencils exist: map y-node rows onto x-node rows
+        pos_x = {(int(a), int(b)): k for k, (a, b) in enumerate(zip(ix_c.ravel(),
+                                                                      ix_o.ravel(), strict=True))}
+        y_nodes = zip(iy_c.ravel(), iy_o.ravel(), strict=True)
+        pairs = [(pos_x[(int(b), int(a))], k) for k, (a, b) in enumerate(y_nodes)
+                 if (int(b), int(a)) in pos_x]
+        px = np.array([p[0] for p in pairs], dtype=np.int64)
+        py = np.array([p[1] for p in pairs], dtype=np.int64)
+        # the area of a node of both stencils: the product of the two along-line weights
+        w_both = np.array([along_x[int(ix_c.ravel()[k])] * along_y[int(iy_c.ravel()[m])]
+                           for k, m in zip(px, py, strict=True)])
+        # mixed differences on the cells (i, j)-(i+1, j+1)
+        a, b = np.meshgrid(np.arange(nx - 1), np.arange(ny - 1), indexing="ij")
+        cell_rows = np.arange(a.size)
+        for c in range(3):
+            K = K + D * (ops_x[c].T @ Wx @ ops_x[c] + ops_y[c].T @ Wy @ ops_y[c])
+            if px.size:
+                cross = ops_x[c][px].T @ sp.diags(w_both) @ ops_y[c][py]
+                K = K + D * nu * (cross + cross.T)
+            mixed = sp.csr_matrix(
+                (np.concatenate([np.full(a.size, v / (dx * dy)) for v in (1, -1, -1, 1)]),
+                 (np.tile(cell_rows, 4),
+                  3 * np.concatenate([grid[a + 1, b + 1].ravel(), grid[a + 1, b].ravel(),
+                                      grid[a, b + 1].ravel(), grid[a, b].ravel()]) + c)),
+                shape=(a.size, self.n_u))
+            K = K + D * 2.0 * (1.0 - nu) * (dx * dy) * (mixed.T @ mixed)
+        self.matrix = sp.csr_matrix(K)
+        self.matrix.sum_duplicates()
+        coo = self.matrix.tocoo()
+        self._coo = (coo.row, coo.col, coo.data)
+
+    def energy(self, u_full: np.ndarray, load_parameter: float = 0.0) -> float:
+        u = np.asarray(u_full)[: self.n_u]
+        return float(0.5 * u @ (self.matrix @ u))
+
+    def residual(self, u_full: np.ndarray, load_parameter: float) -> np.ndarray:
+        return self.matrix @ np.asarray(u_full)[: self.n_u]
+
+    def tangent(self, u_full: np.ndarray, load_parameter: float):
+        return self._coo
+
+
+def plate_bending_modulus(youngs_modulus: float, thickness: float, poisson_ratio: float) -> float:
+    """D = E h^3 / (12 (1 - nu^2)) (N m)."""
+    return youngs_modulus * thickness**3 / (12.0 * (1.0 - poisson_ratio**2))
+
+
+__all__ = ["GridBending", "MembraneFilm", "plate_bending_modulus"]

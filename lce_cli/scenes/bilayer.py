@@ -59,7 +59,7 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import MeshHex
 
-from lce_cli.forms.membrane import MembraneFilm
+from lce_cli.forms.membrane import GridBending, MembraneFilm, plate_bending_modulus
 from lce_cli.forms.mixed import MixedAssembler
 from lce_cli.model import Constraints, FEProblem, Region
 from lce_cli.scenes import bilayer_theory as theory
@@ -137,13 +137,6 @@ class Plate:
             extra.append(self.membrane)
         X = self.assembler.basis.doflocs
         scale = max(self.length, self.width)
-        fixed = [3 * np.flatnonzero(np.abs(X[0]) < 1e-9 * scale),
-                 3 * np.flatnonzero(np.abs(X[1]) < 1e-9 * scale) + 1]
-        origin = np.flatnonzero((np.abs(X[0]) + np.abs(X[1]) + np.abs(X[2])) < 1e-9 * scale)
-        fixed.append(3 * origin + 2)
-        constraints = Constraints(self.assembler.n_u, np.unique(np.concatenate(fixed)))
-        self.problem = FEProblem(self.assembler, regions, self.load, constraints, extra)
-        self.problem.total_energy = self.total_energy
         # top-surface grid (z = t): Q2 nodes on a (2 nx + 1) x (2 ny + 1) lattice
         on_top = np.flatnonzero(np.abs(X[2] - self.t) < 1e-9 * self.t)
         xs, ys = np.unique(np.round(X[0, on_top], 12)), np.unique(np.round(X[1, on_top], 12))
@@ -154,6 +147,19 @@ class Plate:
         if np.any(self.top_grid < 0):
             raise RuntimeError("top-surface node grid is incomplete")
         self.grid_x, self.grid_y = xs, ys
+        self.bending = None
+        if self.membrane is not None and getattr(film, "bending", 0.0) > 0.0:
+            modulus = film.bending * plate_bending_modulus(film.E, film.thickness, film.nu)
+            self.bending = GridBending(self.top_grid, (xs[1] - xs[0], ys[1] - ys[0]), modulus,
+                                       film.nu, self.assembler.n_u)
+            extra.append(self.bending)
+        fixed = [3 * np.flatnonzero(np.abs(X[0]) < 1e-9 * scale),
+                 3 * np.flatnonzero(np.abs(X[1]) < 1e-9 * scale) + 1]
+        origin = np.flatnonzero((np.abs(X[0]) + np.abs(X[1]) + np.abs(X[2])) < 1e-9 * scale)
+        fixed.append(3 * origin + 2)
+        constraints = Constraints(self.assembler.n_u, np.unique(np.concatenate(fixed)))
+        self.problem = FEProblem(self.assembler, regions, self.load, constraints, extra)
+        self.problem.total_energy = self.total_energy
 
     # ------------------------------------------------------------------ measurements
     def top_positions(self, full: np.ndarray) -> np.ndarray:
@@ -191,6 +197,8 @@ class Plate:
         if self.membrane is not None:
             full = self.problem.full_state(state, load_parameter)
             energy += self.membrane.energy(full)
+        if self.bending is not None:
+            energy += self.bending.energy(self.problem.full_state(state, load_parameter))
         return energy
 
     def natural(self, load_parameter: float) -> dict[str, float]:
