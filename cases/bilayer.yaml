@@ -24,10 +24,12 @@ film:
   thickness: 986 nm
   E: 3.25 GPa
   nu: 0.32
-  model: membrane         # or resolved (Q2 layer, verification only: ~10x slower)
+  model: membrane         # or resolved (Q2 layer, verification only: ~4x slower)
+  bending: 100            # x D_f = E_f h^3/(12(1-nu^2)): suppresses mesh-scale wrinkling of
+                          # the compressed film (0.125 mm elements); costs <= 1 % of kappa
 mesh:
-  element_size: 0.25 mm   # in-plane; mesh-scale wrinkling of the membrane (no bending
-                          # stiffness) appears at film strains ~0.3 % with 0.125 mm elements
+  element_size: 0.125 mm  # in-plane; with film.bending 100 the film stays smooth to 80 degC
+                          # here (at 0.25 mm it wrinkles at the element scale by 80 degC)
   thickness_elements: 2
 analysis:
   rtol: 1.0e-5            # residual floor ~1e-6 of the load force (stiff film)

@@ -343,11 +343,12 @@ class BilayerFilm(Film):
     )
     layers: int = Field(1, ge=1, description="elements through a resolved film (>= 1)")
     bending: float = Field(
-        0.0,
+        100.0,
         ge=0,
         description="membrane model: the film's bending stiffness as a multiple of its plate"
         " modulus D_f = E_f h^3 / (12 (1 - nu^2)) (second differences of the top-surface"
-        " lattice, lce_cli.forms.membrane.GridBending); 0: none",
+        " lattice, lce_cli.forms.membrane.GridBending); 0: none.  100 (default): suppresses the"
+        " mesh-scale wrinkling of the compressed film on 0.125 mm elements (docs/bilayer.md)",
     )
 
 
