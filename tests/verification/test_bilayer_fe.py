@@ -1,5 +1,8 @@
 """Bilayer FE against independent routes: small-plate curvatures vs A-B-D lamination theory
-and the finite-strain route (computed here), and the membrane film vs a resolved Q2 film."""
+and the finite-strain route (computed here), and the membrane film vs a resolved Q2 film.
+The membrane is checked without the bending regularisation (film.bending=0: the model the
+theory describes), and the default regularised film (100 x D_f) against it: its documented
+cost is below 1 % of the curvatures."""
 
 import pytest
 
@@ -9,7 +12,8 @@ from lce_cli.scenes import bilayer as B
 from lce_cli.scenes import bilayer_theory as th
 from lce_cli.solver.continuation import load_control
 
-SMALL = ["geometry.length=1.5mm", "geometry.width=1.5mm", "temperature.final=35"]
+SMALL = ["geometry.length=1.5mm", "geometry.width=1.5mm", "temperature.final=35",
+         "film.bending=0"]
 
 
 def solve(overrides):
@@ -47,3 +51,13 @@ def test_membrane_matches_resolved_film_within_one_percent(membrane):
     for key in ("curvature_parallel", "curvature_perpendicular", "curvature_parallel_mean",
                 "curvature_perpendicular_mean"):
         assert values[key] == pytest.approx(resolved[key], rel=0.01), key
+
+
+def test_default_film_bending_costs_below_one_percent(membrane):
+    _, values = membrane
+    case, regularised = solve(SMALL[:-1])
+    assert case.film.bending == 100
+    for key in ("curvature_parallel", "curvature_perpendicular", "curvature_parallel_mean",
+                "curvature_perpendicular_mean"):
+        assert regularised[key] == pytest.approx(values[key], rel=0.01), key
+    assert abs(regularised["curvature_parallel"]) < abs(values["curvature_parallel"])
