@@ -10,7 +10,9 @@ Model
   saddle; lamination theory in :mod:`lce_cli.scenes.bilayer_theory`).
 * Film (``film.model``): ``membrane`` (default): a Saint-Venant-Kirchhoff membrane on the top
   face (:mod:`lce_cli.forms.membrane`): the film's bending stiffness is ~1e-4 of the plate's,
-  its membrane stiffness is not, and that is all the model needs of it.  ``resolved``:
+  its membrane stiffness is not; ``film.bending`` x D_f (default 100) adds a regularising
+  bending term (:class:`lce_cli.forms.membrane.GridBending`) that keeps the compressed film
+  from wrinkling at the element scale (docs/bilayer.md, "Film bending").  ``resolved``:
   ``film.layers`` Q2 hex elements through the 986 nm, compressible neo-Hookean
   (``Region(thermal=False, inv_bulk=1/kappa)``), to verify the membrane (within 1 %).
 * Quarter plate (the shapes keep both mid-planes as symmetry planes): u_x = 0 on x = 0,
