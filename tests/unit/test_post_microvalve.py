@@ -5,9 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import pytest
 
-from lce_cli.post import plots
 from lce_cli.post.plots import draw
 from lce_cli.results import ResultsWriter, write_summary
 
@@ -15,28 +13,6 @@ REPO = Path(__file__).resolve().parents[2]
 L, B, H, GAP = 3.9e-3, 0.3e-3, 0.63e-3, 0.35e-3
 ALL = ["deflection_vs_temperature.png", "contact_pressure.png", "deformed_shapes.png",
        "buckling_mode.png"]
-
-
-@pytest.fixture
-def captured(monkeypatch):
-    """Titles, axis labels and legend entries of every figure saved."""
-    texts: list[dict] = []
-    save = plots._save
-
-    def record(figure, target):
-        axes = figure.get_axes()
-        legends = [ax.get_legend() for ax in axes if ax.get_legend()] + list(figure.legends)
-        texts.append({
-            "file": Path(target).name,
-            "titles": [ax.get_title() for ax in axes] + [figure.get_suptitle()],
-            "xlabels": [ax.get_xlabel() for ax in axes],
-            "ylabels": [ax.get_ylabel() for ax in axes],
-            "legend": [t.get_text() for legend in legends for t in legend.get_texts()],
-        })
-        return save(figure, target)
-
-    monkeypatch.setattr(plots, "_save", record)
-    return texts
 
 
 def quad_mesh(nx=4, ny=2):

@@ -5,34 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lce_cli.post import plots
 from lce_cli.post.plots import PLOTTERS, draw, free_stretches, plotter
 from lce_cli.results import ResultsWriter, write_summary
 
 LCE = {"alpha": 0.26, "beta": 0.5, "T_NI": 80.5, "director": [0.0, 0.0, 1.0]}
 POINTS = np.array([[x, y, z] for z in (0.0, 1.0) for y in (0.0, 1.0) for x in (0.0, 1.0)])
 CELLS = np.array([[0, 1, 3, 2, 4, 5, 7, 6]])
-
-
-@pytest.fixture
-def captured(monkeypatch):
-    """The texts of every figure saved (titles, axis labels, legend entries)."""
-    texts: list[dict] = []
-    save = plots._save
-
-    def record(figure, target):
-        axes = figure.get_axes()
-        texts.append({
-            "titles": [ax.get_title() for ax in axes] + [figure.get_suptitle()],
-            "xlabels": [ax.get_xlabel() for ax in axes],
-            "ylabels": [ax.get_ylabel() for ax in axes],
-            "legend": [t.get_text() for ax in axes if ax.get_legend()
-                       for t in ax.get_legend().get_texts()],
-        })
-        return save(figure, target)
-
-    monkeypatch.setattr(plots, "_save", record)
-    return texts
 
 
 def write_cuboid(out, convention, temperatures, noise=0.0):
