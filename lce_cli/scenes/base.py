@@ -100,6 +100,13 @@ def dofs_at(problem: FEProblem, predicate: Callable[[np.ndarray], np.ndarray],
     return (assembler.dim * nodes[:, None] + np.asarray(components)[None, :]).ravel()
 
 
+def newton_options(case) -> dict:
+    """The case's Newton settings (analysis.rtol/atol/max_newton_iterations/reuse_tangent)."""
+    a = case.analysis
+    return {"rtol": a.rtol, "atol": a.atol, "max_iterations": a.max_newton_iterations,
+            "reuse_tangent": a.reuse_tangent}
+
+
 def follow_heating(scene: Scene, case, recorder, quantities: Callable[[np.ndarray, float], dict],
                    stop=None):
     """Load control from the reference (s = 0) to the final temperature (s = 1)."""
@@ -115,7 +122,5 @@ def follow_heating(scene: Scene, case, recorder, quantities: Callable[[np.ndarra
         scene.problem, scene.problem.initial_state(), 0.0, 1.0,
         initial_step=initial_step, min_step=analysis.min_step, max_step=initial_step * 4,
         callback=callback, stop=stop, keep_states=False, max_steps=analysis.max_steps,
-        newton_options={"rtol": analysis.rtol, "atol": analysis.atol,
-                        "max_iterations": analysis.max_newton_iterations,
-                        "reuse_tangent": analysis.reuse_tangent},
+        newton_options=newton_options(case),
     )

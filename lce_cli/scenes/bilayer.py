@@ -69,6 +69,7 @@ from lce_cli.scenes.base import (
     Scene,
     SceneResult,
     inverse_bulk_modulus,
+    newton_options,
     output_mesh,
     shear_modulus,
     thermal_load,
@@ -294,11 +295,6 @@ def build(case) -> Scene:
                                 "symmetry": "quarter"}})
 
 
-def _newton_options(case) -> dict:
-    a = case.analysis
-    return {"rtol": a.rtol, "atol": a.atol, "max_iterations": a.max_newton_iterations}
-
-
 def path_values(plate: Plate, state: np.ndarray, s: float) -> dict[str, float]:
     """Everything recorded per step: curvatures, natural curvatures, shape, film strain."""
     full = plate.problem.full_state(state, s)
@@ -351,7 +347,7 @@ def follow_heating(plate: Plate, case, callback, monitor=None) -> dict:
     for target in heating_targets(case, plate.load):
         result = load_control(problem, state, s0, target, initial_step=min(step_size,
                               target - s0), min_step=case.analysis.min_step, max_step=step_size,
-                              callback=shifted, newton_options=_newton_options(case),
+                              callback=shifted, newton_options=newton_options(case),
                               keep_states=False)
         offset["steps"] += result.steps
         state, s0 = result.final_state, target
@@ -466,7 +462,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
 
             points, mus = tracker.bracket
             critical = locate_critical(problem, points, eigenvalues=mus,
-                                       newton_options=_newton_options(case))
+                                       newton_options=newton_options(case))
             crossing = {"load_parameter": critical.load_parameter,
                         "temperature": load.temperature_at(critical.load_parameter),
                         "eigenvalue": critical.eigenvalue}

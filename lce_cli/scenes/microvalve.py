@@ -50,6 +50,7 @@ from lce_cli.scenes.base import (
     SceneResult,
     SubspacePath,
     inverse_bulk_modulus,
+    newton_options,
     output_mesh,
     shear_modulus,
     thermal_load,
@@ -143,8 +144,7 @@ def euler_critical_temperature(case, load=None) -> float:
     """Clamped-clamped Euler strut: eps_c = pi^2 b^2 / (3 L^2) in the across-director
     eigen-strain of the case's convention (additive: the paper's 66.1 degC)."""
     load = load or thermal_load(case)
-    g = case.geometry
-    strain_critical = math.pi**2 * g.width**2 / (3.0 * g.length**2)
+    strain_critical = euler_strain(case)
     s_star = brentq(lambda s: load.eigen_strain_across(s) - strain_critical, 0.0, 1.0)
     return load.temperature_at(s_star)
 
@@ -156,12 +156,6 @@ def elastica_deflection(case, load, load_parameter: float, strain_critical: floa
 
 
 # ----------------------------------------------------------------------------- stability
-def _newton_options(case) -> dict:
-    a = case.analysis
-    return {"rtol": a.rtol, "atol": a.atol, "max_iterations": a.max_newton_iterations,
-            "reuse_tangent": a.reuse_tangent}
-
-
 def critical_point(case, counts=None, load=None) -> dict:
     """T_critical_linear and T_critical (refined) on the y-symmetric half model.
 
@@ -179,7 +173,7 @@ def critical_point(case, counts=None, load=None) -> dict:
     symmetric = _problem(case, mesh, "symmetric", load)
     antisymmetric = _problem(case, mesh, "antisymmetric", load)
     path = SymmetricPath(symmetric, antisymmetric)
-    options = _newton_options(case)
+    options = newton_options(case)
     counters = {"solves": 0, "eigensolves": 0}
     state0 = path.initial_state()
     linear = linear_buckling(path, state0, 0.0)
@@ -387,7 +381,7 @@ def build(case) -> Scene:
 
 def _path_options(case):
     return dict(initial_step=1.0 / case.temperature.steps, min_step=case.analysis.min_step,
-                max_step=1.0 / case.temperature.steps, newton_options=_newton_options(case),
+                max_step=1.0 / case.temperature.steps, newton_options=newton_options(case),
                 keep_states=False, max_steps=case.analysis.max_steps)
 
 
@@ -593,7 +587,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     quantities["T_first_contact"] = math.nan
     if touch["bracket"] is not None:
         quantities["T_first_contact"] = _refine_contact(
-            free, free_clearance, *touch["bracket"], load, newton, _newton_options(case))
+            free, free_clearance, *touch["bracket"], load, newton, newton_options(case))
     if sides and quantities["max_penetration"] > 0.02 * case.contact.gap:
         import warnings
 
@@ -623,6 +617,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
 
 
 def euler_strain(case) -> float:
+    """Critical compressive strain of the clamped Euler strut, pi^2 b^2 / (3 L^2)."""
     return math.pi**2 * case.geometry.width**2 / (3.0 * case.geometry.length**2)
 
 

@@ -60,6 +60,7 @@ from lce_cli.scenes.base import (
     SceneResult,
     SubspacePath,
     inverse_bulk_modulus,
+    newton_options,
     output_mesh,
     shear_modulus,
     thermal_load,
@@ -286,11 +287,6 @@ def FlatPath(cell: Cell) -> SubspacePath:
 
 
 # ----------------------------------------------------------------------------- stability
-def _newton_options(case) -> dict:
-    a = case.analysis
-    return {"rtol": a.rtol, "atol": a.atol, "max_iterations": a.max_newton_iterations}
-
-
 def buckling_multiplier(path, state: np.ndarray, load_parameter: float,
                         count: int = 2) -> tuple[float, np.ndarray]:
     """Smallest positive mu of (K0 + mu K_sigma) v = 0 about a state (what
@@ -330,7 +326,7 @@ def critical_strain_of_cell(cell: Cell, iterations: int = 2, backoff: float = 0.
     from lce_cli.solver.newton import newton
 
     path = cell.path
-    options = _newton_options(cell.geometry.case)
+    options = newton_options(cell.geometry.case)
     s0, state = 0.0, path.initial_state()
     history = []
     for iteration in range(iterations):
@@ -476,7 +472,7 @@ def _follow(case, cell: Cell, problem: FEProblem, s_critical: float, strain_crit
     from lce_cli.solver.newton import newton
 
     geometry = cell.geometry
-    options = _newton_options(case)
+    options = newton_options(case)
     step = 1.0 / case.temperature.steps
     common = dict(min_step=case.analysis.min_step, max_step=step, newton_options=options,
                   keep_states=False)
