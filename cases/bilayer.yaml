@@ -15,7 +15,7 @@ lce:
 temperature:
   reference: 30.0         # degC: flat and stress free
   final: 80.0
-  steps: 20
+  steps: 10               # the path is smooth: 10 and 20 steps give the same curvatures
 geometry:
   length: 2 mm            # along the director (lce sweep --param geometry.length)
   width: 2 mm             # across it (or aspect_ratio: length/width)
@@ -34,6 +34,8 @@ mesh:
 analysis:
   rtol: 1.0e-5            # residual floor ~1e-6 of the load force (stiff film)
   stability: true         # lowest tangent eigenvalues at every step
+  linear_solver: pardiso  # 2-7x faster than SuperLU on this plate-like mesh (SuperLU where
+                          # MKL is missing)
 study:
   report_temperatures: [70, 80]
   competing_shape: false  # true: start from a cylinder across the director at 80 degC

@@ -101,6 +101,7 @@ def run_case(case: Any, out: str | Path | None = None, overrides=None,
     from lce_cli.config import Case, load_case
     from lce_cli.results import ResultsWriter, write_summary, write_xdmf
     from lce_cli.scenes import get_scene
+    from lce_cli.solver.linear import preferred_backend as linear_backend
 
     started = time.perf_counter()
     solve_start = _solve_seconds() or 0.0
@@ -118,7 +119,8 @@ def run_case(case: Any, out: str | Path | None = None, overrides=None,
                        scene=case.scene) as writer:
         recorder = Recorder(writer, scene, case, quiet)
         try:
-            outcome = scene_module.analyse(scene, case, recorder)
+            with linear_backend(case.analysis.linear_solver):
+                outcome = scene_module.analyse(scene, case, recorder)
         except Exception as error:  # keep what was written, record why, re-raise
             failure = error
         finally:

@@ -415,6 +415,11 @@ class _FreshProcesses:
         path = os.environ.get("PYTHONPATH")
         self.environment = {**os.environ,
                             "PYTHONPATH": package_root + (os.pathsep + path if path else "")}
+        # one share of the cores per worker: MKL (PARDISO) and OpenBLAS would otherwise each
+        # start a thread per core in every worker and the workers would fight over them
+        share = str(max(1, (os.cpu_count() or 1) // workers))
+        for variable in ("MKL_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
+            self.environment.setdefault(variable, share)
 
     def _run(self, arguments: tuple) -> dict[str, Any]:
         from lce_cli.results._jsonable import dumps

@@ -42,8 +42,9 @@ SCENE_DEFAULTS: dict[str, dict[str, Any]] = {
         "film": {"thickness": "986 nm", "E": "3.25 GPa", "nu": 0.32},
         "contact": {"enabled": False},
         # the stiff film (E_f h ~ 37x the plate's) makes the tangent's condition ~1e10: the
-        # residual's round-off floor is ~1e-6 of the load force, so 1e-9 is never reached
-        "analysis": {"rtol": 1e-5},
+        # residual's round-off floor is ~1e-6 of the load force, so 1e-9 is never reached;
+        # the plate-like mesh factorizes 2-7x faster with PARDISO (lce_cli.solver.linear)
+        "analysis": {"rtol": 1e-5, "linear_solver": "pardiso"},
     },
 }
 

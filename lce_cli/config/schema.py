@@ -240,6 +240,10 @@ class Analysis(Section):
         1e-6, gt=0, le=1, description="smallest step, as a fraction of the load range (0 < x <= 1)"
     )
     stability: bool = Field(True, description="monitor the lowest eigenvalue of the tangent")
+    linear_solver: Literal["auto", "pardiso", "scipy"] = Field(
+        "auto", description="sparse direct solver: auto (by size), pardiso (MKL; SuperLU with "
+        "a warning where MKL is missing) or scipy (SuperLU); $LCE_LINEAR_SOLVER overrides"
+    )
     imperfection: float = Field(
         2.5e-3, ge=0, description="imperfection amplitude A0 / scene thickness (0 = perfect)"
     )

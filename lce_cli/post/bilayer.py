@@ -123,12 +123,14 @@ def _at_temperature(record: dict, T: float) -> int:
 
 
 def transition_size(records: list[dict], temperature: float, aspect_ratio: float = 1.0,
-                    fraction: float = 0.5) -> float:
-    """Length at which the mean transverse curvature falls to ``fraction`` of its natural
-    (finite-strain) value, interpolated in log(length); nan if not bracketed."""
-    rows = sorted((r["length"],
-                   r["path"]["perpendicular_fraction"][_at_temperature(r, temperature)])
-                  for r in records if abs(r["aspect_ratio"] - aspect_ratio) < 1e-6)
+                    fraction: float = 0.5, measure: str = "perpendicular_fraction") -> float:
+    """Length at which the transverse curvature falls to ``fraction`` of its natural
+    (finite-strain) value, interpolated in log(length); nan if not bracketed.  ``measure``:
+    ``perpendicular_fraction`` (interior mean, the shape rule's) or
+    ``perpendicular_fraction_overall`` (whole-plate turning average)."""
+    rows = sorted((r["length"], r["path"][measure][_at_temperature(r, temperature)])
+                  for r in records if abs(r["aspect_ratio"] - aspect_ratio) < 1e-6
+                  and measure in r["path"])
     for (L0, f0), (L1, f1) in zip(rows, rows[1:], strict=False):
         if (f0 - fraction) * (f1 - fraction) <= 0 and f0 != f1:
             t = (fraction - f0) / (f1 - f0)
@@ -136,17 +138,13 @@ def transition_size(records: list[dict], temperature: float, aspect_ratio: float
     return float("nan")
 
 
-def shape_diagram(sweep_dir: str | Path, out: str | Path | None = None,
-                  temperatures=(30.0, 70.0, 80.0)) -> Path:
-    """Fig. 6: rows = temperatures, columns = points (sorted by aspect ratio then length),
-    each the deformed full plate coloured by w with its shape and mean curvatures."""
+def _fig6_grid(records: list[dict], target: Path, temperatures, heading: str) -> Path:
+    """Rows = temperatures, columns = records: each the deformed full plate coloured by w with
+    its shape and mean curvatures (the layout of Fig. 6)."""
     from lce_cli.scenes.bilayer import SHAPES
 
-    records = sorted(read_sweep(sweep_dir), key=lambda r: (r["aspect_ratio"], r["length"]))
-    if not records:
-        raise ValueError(f"no completed bilayer points in {sweep_dir}")
     n = len(records)
-    figure = _figure(figsize=(1.9 * n, 1.9 * len(temperatures) + 0.4))
+    figure = _figure(figsize=(2.3 * n + 0.4, 2.2 * len(temperatures) + 0.6))
     for row, T in enumerate(temperatures):
         for col, record in enumerate(records):
             k = _at_temperature(record, T)
@@ -156,15 +154,108 @@ def shape_diagram(sweep_dir: str | Path, out: str | Path | None = None,
             X, Y, Z, W = full_plate_surface(record["points"], u, top)
             p = record["path"]
             code = int(p["shape_code"][k])
-            title = (f"{record['length'] * 1e3:g}×{record['width'] * 1e3:g} mm, "
-                     f"{p['temperature'][k]:.0f} °C\n{SHAPES[code]} κ∥ "
-                     f"{p['curvature_parallel_mean'][k] * 1e-3:.2f} κ⊥ "
-                     f"{p['curvature_perpendicular_mean'][k] * 1e-3:.2f} /mm")
+            title = (f"L/W = {record['aspect_ratio']:g}: {record['length'] * 1e3:g}×"
+                     f"{record['width'] * 1e3:g} mm, {p['temperature'][k]:.0f} °C\n"
+                     f"{SHAPES[code]}  κ∥ {p['curvature_parallel_mean'][k] * 1e-3:.2f}, "
+                     f"κ⊥ {p['curvature_perpendicular_mean'][k] * 1e-3:.2f} /mm")
             ax = _plate_axes(figure, (len(temperatures), n, row * n + col + 1), X, Y, Z, W,
                              title)
             ax.set_axis_off()
-    target = Path(out) if out else Path(sweep_dir) / "shape_diagram.png"
+    figure.suptitle(heading + "\ncolour: out-of-plane displacement w; film on top; "
+                    "director along x", fontsize=9)
     return _save(figure, target)
+
+
+def shape_diagram(sweep_dir: str | Path, out: str | Path | None = None,
+                  temperatures=(30.0, 70.0, 80.0), length: float | None = None) -> Path:
+    """Fig. 6: rows = temperatures, columns = aspect ratios, for one plate length (``length``
+    in m; default: every point if there are at most six, else the length nearest the 80 degC
+    square transition).  :func:`shape_diagrams` draws one per length."""
+    records = sorted(read_sweep(sweep_dir), key=lambda r: (r["aspect_ratio"], r["length"]))
+    if not records:
+        raise ValueError(f"no completed bilayer points in {sweep_dir}")
+    if length is None and len(records) > 6:
+        lengths = sorted({round(r["length"], 12) for r in records})
+        size = transition_size(records, temperatures[-1])
+        length = min(lengths, key=lambda L: abs(np.log(L / size))) if np.isfinite(size) \
+            else lengths[len(lengths) // 2]
+    if length is not None:
+        records = [r for r in records if abs(r["length"] - length) <= 1e-9 * length]
+    heading = "Shape diagram" + (f", L = {length * 1e3:g} mm" if length is not None else "")
+    target = Path(out) if out else Path(sweep_dir) / "shape_diagram.png"
+    return _fig6_grid(records, target, temperatures, heading)
+
+
+def shape_diagrams(sweep_dir: str | Path, temperatures=(30.0, 70.0, 80.0)) -> list[Path]:
+    """One Fig. 6 grid per plate length: shape_diagram_L<length>mm.png."""
+    records = read_sweep(sweep_dir)
+    made = []
+    for length in sorted({round(r["length"], 12) for r in records}):
+        tag = f"{length * 1e3:g}".replace(".", "p")
+        made.append(shape_diagram(sweep_dir, Path(sweep_dir) / f"shape_diagram_L{tag}mm.png",
+                                  temperatures, length))
+    return made
+
+
+def phase_map(sweep_dir: str | Path, out: str | Path | None = None,
+              temperatures=(70.0, 80.0)) -> Path:
+    """The shape over (length, aspect ratio), one panel per temperature: marker = shape,
+    colour = mean transverse curvature over its natural (finite-strain) value; the saddle/
+    cylinder rule is that fraction falling below 1/2."""
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
+    from lce_cli.scenes.bilayer import HALF
+
+    records = read_sweep(sweep_dir)
+    if not records:
+        raise ValueError(f"no completed bilayer points in {sweep_dir}")
+    markers = {0: ".", 1: "X", 2: "o", 3: "s"}
+    figure = _figure(figsize=(5.2 * len(temperatures), 4.2))
+    for i, T in enumerate(temperatures):
+        ax = figure.add_subplot(1, len(temperatures), i + 1)
+        for code, marker in markers.items():
+            rows = [(r["length"], r["aspect_ratio"],
+                     r["path"]["perpendicular_fraction"][_at_temperature(r, T)],
+                     r["path"]["curvature_parallel_mean"][_at_temperature(r, T)]
+                     / r["path"]["curvature_parallel_finite_strain"][_at_temperature(r, T)])
+                    for r in records
+                    if int(r["path"]["shape_code"][_at_temperature(r, T)]) == code]
+            if not rows:
+                continue
+            L, ratio, fraction, major = (np.array(c) for c in zip(*rows, strict=True))
+            points = ax.scatter(L * 1e3, ratio, c=fraction, vmin=0.0, vmax=1.0,
+                                cmap="coolwarm_r", marker=marker, s=70, edgecolors="k")
+            for x, y, f, g in zip(L, ratio, fraction, major, strict=True):
+                ax.annotate(f"{g:.2f}/{f:.2f}", (x * 1e3, y), textcoords="offset points",
+                            xytext=(0, 7), ha="center", fontsize=6)
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        for axis in (ax.xaxis, ax.yaxis):
+            axis.set_major_formatter(ScalarFormatter())
+            axis.set_minor_formatter(NullFormatter())
+        ax.set_xticks(sorted({round(r["length"] * 1e3, 6) for r in records}))
+        ax.set_yticks(sorted({round(r["aspect_ratio"], 6) for r in records}))
+        ax.margins(0.12)
+        ax.set_xlabel("plate length along the director L (mm)")
+        ax.set_ylabel("aspect ratio L/W")
+        ax.set_title(f"{T:g} °C: ✕ saddle, ○ cylinder along n, □ cylinder across n\n"
+                     f"numbers: mean κ∥/natural, mean κ⊥/natural; saddle if both ≥ {HALF:g}",
+                     fontsize=8)
+        ax.grid(alpha=0.3)
+        if i == len(temperatures) - 1:
+            figure.colorbar(points, ax=ax, label="κ⊥ mean / natural")
+    target = Path(out) if out else Path(sweep_dir) / "phase_diagram.png"
+    return _save(figure, target)
+
+
+def sweep_figures(point_dirs, out: str | Path) -> list[Path]:
+    """What `lce sweep` draws for the bilayer scene: the Fig. 6 grids (one per length), the
+    shape map over length and aspect ratio, and curvature vs size."""
+    out = Path(out)
+    if not read_sweep(out):
+        return []
+    made = [*shape_diagrams(out), phase_map(out), curvature_vs_size(out)]
+    return made
 
 
 def curvature_vs_size(sweep_dir: str | Path, out: str | Path | None = None,
@@ -200,5 +291,5 @@ def curvature_vs_size(sweep_dir: str | Path, out: str | Path | None = None,
     return _save(figure, target)
 
 
-__all__ = ["bilayer", "curvature_vs_size", "full_plate_surface", "read_sweep", "shape_diagram",
-           "transition_size"]
+__all__ = ["bilayer", "curvature_vs_size", "full_plate_surface", "phase_map", "read_sweep",
+           "shape_diagram", "shape_diagrams", "sweep_figures", "transition_size"]

@@ -32,7 +32,9 @@ alternation of second differences on the Q2 lattice).  ``curvature_parallel``/
 ``curvature_perpendicular`` are the values at the plate centre, ``*_mean`` their averages over
 the plate without a free-edge strip one thickness wide (where the film's end applies a
 concentrated couple: a kink in the last element that sharpens under refinement and would
-otherwise dominate the mean); ``*_edge`` the values at the middle of the free edges.
+otherwise dominate the mean); ``*_edge`` the values at the middle of the free edges;
+``*_overall`` the plate averages including that strip, from the angle the surface turns
+through between the symmetry line and the free edge (:func:`turning_curvature`).
 Curvatures differ through the thickness at finite strain (at 80 degC the LCE mid-plane is
 curved 17 % more than the film, kappa/(1 - kappa d)): the film surface is the one reported
 and compared with theory.
@@ -185,7 +187,11 @@ class Plate:
         weights /= weights.sum()
         interior = np.ix_(inside_x, inside_y)
         height = float(x[..., 2].max() - x[..., 2].min())
-        return {"curvature_parallel": float(kxx[0, 0]),
+        overall = [turning_curvature(x, spacing, axis) for axis, spacing in
+                   ((0, self.grid_x[1] - self.grid_x[0]), (1, self.grid_y[1] - self.grid_y[0]))]
+        return {"curvature_parallel_overall": overall[0],
+                "curvature_perpendicular_overall": overall[1],
+                "curvature_parallel": float(kxx[0, 0]),
                 "curvature_perpendicular": float(kyy[0, 0]),
                 "curvature_parallel_mean": float(np.sum(weights * kxx[interior])),
                 "curvature_perpendicular_mean": float(np.sum(weights * kyy[interior])),
@@ -257,6 +263,27 @@ def _derivatives(x: np.ndarray, spacing: float, axis: int) -> tuple[np.ndarray, 
     return np.moveaxis(d1, 0, axis), np.moveaxis(d2, 0, axis)
 
 
+def turning_curvature(x: np.ndarray, spacing: float, axis: int) -> float:
+    """Plate-average curvature along ``axis`` (1/m, positive convex toward +z): on every grid
+    line along ``axis`` the angle the tangent turns through from the symmetry line to the free
+    edge over the arc length between them, averaged (trapezoid) across the plate.  Unlike the
+    interior mean this includes the edge strip (the film's end couple bends it most) and needs
+    only first derivatives, so it is what a uniform-curvature model of the whole plate sees."""
+    a, _ = _derivatives(x, spacing, axis)
+    b, _ = _derivatives(x, spacing, 1 - axis)
+    normal = np.cross(a, b) if axis == 0 else np.cross(b, a)
+    lines = np.moveaxis(x, axis, 0)
+    tangents = np.moveaxis(a, axis, 0)
+    normals = np.moveaxis(normal, axis, 0)
+    t0 = tangents[0] / np.linalg.norm(tangents[0], axis=-1, keepdims=True)
+    t1 = tangents[-1] / np.linalg.norm(tangents[-1], axis=-1, keepdims=True)
+    n0 = normals[0] / np.linalg.norm(normals[0], axis=-1, keepdims=True)
+    turned = np.arctan2(-np.einsum("ji,ji->j", t1, n0), np.einsum("ji,ji->j", t1, t0))
+    arc = np.linalg.norm(np.diff(lines, axis=0), axis=-1).sum(axis=0)
+    weights = _trapezoid(turned.size)
+    return float(np.sum(weights * turned / arc) / weights.sum())
+
+
 def surface_curvatures(x: np.ndarray, dx: float, dy: float) -> tuple[np.ndarray, np.ndarray]:
     """Normal curvatures along the deformed X and Y grid lines, kappa = -n.x_,aa/|x_,a|^2
     (positive convex toward +z), of a quarter surface grid (nx, ny, 3) with symmetry planes at
@@ -310,6 +337,8 @@ def path_values(plate: Plate, state: np.ndarray, s: float) -> dict[str, float]:
     finite_perp = natural["finite"][1]
     values["perpendicular_fraction"] = (values["curvature_perpendicular_mean"] / finite_perp
                                         if finite_perp else math.nan)
+    values["perpendicular_fraction_overall"] = (
+        values["curvature_perpendicular_overall"] / finite_perp if finite_perp else math.nan)
     if plate.membrane is not None:
         low, high = plate.membrane.strain_range(full)
         values["film_strain_min"], values["film_strain_max"] = low, high
@@ -416,14 +445,16 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     by_s = {row["load_parameter"]: row for row in rows}
     final = by_s[1.0]
     names = ["curvature_parallel", "curvature_perpendicular", "curvature_parallel_mean",
-             "curvature_perpendicular_mean"]
+             "curvature_perpendicular_mean", "curvature_parallel_overall",
+             "curvature_perpendicular_overall"]
     for name in names:
         quantities[name] = final[name]
         units[name] = "1/m"
     quantities["shape_code"] = final["shape_code"]
     units["shape_code"] = "1"
-    quantities["perpendicular_fraction"] = final["perpendicular_fraction"]
-    units["perpendicular_fraction"] = "1"
+    for name in ("perpendicular_fraction", "perpendicular_fraction_overall"):
+        quantities[name] = final[name]
+        units[name] = "1"
     quantities["curvature_ratio"] = final["curvature_perpendicular_mean"] / \
         final["curvature_parallel_mean"] if final["curvature_parallel_mean"] else math.nan
     units["curvature_ratio"] = "1"
@@ -441,6 +472,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
         T = round(load.temperature_at(s), 6)
         tag = f"{T:g}".replace(".", "p")
         for name in names + ["shape_code", "perpendicular_fraction",
+                             "perpendicular_fraction_overall",
                              "curvature_parallel_finite_strain",
                              "curvature_perpendicular_finite_strain",
                              "curvature_parallel_laminate", "curvature_perpendicular_laminate"]:

@@ -119,9 +119,12 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
     previous_load: float | None = None
     step_size = min(initial_step, max_step)
     step = 0
-    while direction * (load_end - current_load) > 1e-12 * max(1.0, abs(load_end)):
+    tolerance = 1e-12 * max(1.0, abs(load_end))
+    while direction * (load_end - current_load) > tolerance:
         remaining = abs(load_end - current_load)
-        this_step = min(step_size, remaining)
+        # a step that would leave a round-off remainder (ten steps of 0.1 sum to 1 - 1e-16)
+        # lands on load_end itself, so the path's last point is exactly load_end
+        this_step = remaining if step_size >= remaining - tolerance else step_size
         target = load_end if this_step == remaining else current_load + direction * this_step
         if previous_state is not None:
             ratio = (target - current_load) / (current_load - previous_load)

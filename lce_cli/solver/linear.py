@@ -32,6 +32,7 @@ Non-finite solutions always raise.
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import logging
 import os
@@ -82,14 +83,45 @@ PARDISO_MIN_SIZE = 20_000
 STATS = {"factorizations": 0, "factor_seconds": 0.0, "solves": 0, "solve_seconds": 0.0}
 
 
+_preferred: list[str] = []
+
+
+@contextlib.contextmanager
+def preferred_backend(name: str | None):
+    """Within the block, :func:`factorize` without a ``backend`` argument uses ``name``
+    (``"pardiso"``, ``"scipy"``; ``"auto"``/``None`` change nothing) unless
+    ``$LCE_LINEAR_SOLVER`` says otherwise.  A case's ``analysis.linear_solver`` is applied
+    this way.  ``"pardiso"`` where MKL is unavailable falls back to SuperLU with a warning (a
+    case file should run everywhere), unlike an explicit ``backend="pardiso"``.
+
+    Why a per-case choice: the size rule of ``auto`` was measured on beam-like meshes, whose
+    separators are small; on a plate-like mesh (the bilayer quarter plate, ~150 nonzeros per
+    row) SuperLU's factorization is 2-7x slower than PARDISO's already at 10k unknowns
+    (10k: 0.82-1.76 s vs 0.42 s; 18k: 4.9 s vs 0.70 s) while the solves cost about the same.
+    """
+    name = (name or "auto").lower()
+    if name not in _BACKENDS:
+        raise ValueError(f"unknown linear solver {name!r}; use one of {_BACKENDS}")
+    if name == "pardiso" and not _PARDISO_AVAILABLE:
+        _warn_fallback_once()
+        name = "scipy"
+    _preferred.append(name)
+    try:
+        yield
+    finally:
+        _preferred.pop()
+
+
 def solver_name(backend: str | None = None, size: int | None = None) -> str:
     """Name of the backend :func:`factorize` will use: ``"pardiso"`` or ``"scipy"``.
 
-    Resolution order: the ``backend`` argument, then ``$LCE_LINEAR_SOLVER``, then ``auto``:
-    pardiso if importable and the matrix has at least ``PARDISO_MIN_SIZE`` unknowns (or its
-    size is not given), else scipy.
+    Resolution order: the ``backend`` argument, then ``$LCE_LINEAR_SOLVER``, then the innermost
+    :func:`preferred_backend`, then ``auto``: pardiso if importable and the matrix has at least
+    ``PARDISO_MIN_SIZE`` unknowns (or its size is not given), else scipy.
     """
     requested = backend if backend is not None else os.environ.get(ENV_VARIABLE, "").strip()
+    if not requested and _preferred and _preferred[-1] != "auto":
+        return _preferred[-1]
     requested = requested.lower() if requested else ""
     if requested:
         if requested not in _BACKENDS:
@@ -248,8 +280,12 @@ def _factorize_pardiso(scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarr
         _free(solver)
         return _factorize_scipy(scaled)
 
+    direct = _phase33_caller(solver, scaled)
+
     def scaled_solve(rhs: np.ndarray) -> np.ndarray:
         try:
+            if direct is not None:
+                return direct(rhs)
             # `scaled` is the very matrix we factorized, so pypardiso's content check hits and it
             # runs the solve phase (33) only.
             return np.asarray(solver.solve(scaled, rhs)).reshape(rhs.shape)
@@ -259,6 +295,52 @@ def _factorize_pardiso(scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarr
     # free the MKL factorization as soon as the solve callable is dropped
     weakref.finalize(scaled_solve, _free, solver)
     return scaled_solve
+
+
+def _phase33_caller(solver, scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray] | None:
+    """A solve that calls PARDISO's solve phase (33) directly on the stored factorization.
+
+    ``PyPardisoSolver.solve`` re-validates the matrix, compares it entry by entry with (or
+    hashes it against) its stored copy and converts the index arrays to 1-based int32 on every
+    call: measured on a 18k-unknown bilayer tangent (2.8M nonzeros) that was ~60 % of a 64 ms
+    solve, which made the ~40 solves of a shift-invert eigen-solve cost more than the
+    factorization.  Here the 1-based indices are built once; the stored copy of the matrix is
+    dropped (it was only there for the check).  Returns ``None`` (use ``solver.solve``) if this
+    pypardiso lacks the private members relied on.
+    """
+    if not all(hasattr(solver, name) for name in ("_mkl_pardiso", "_pt_type", "pt", "iparm",
+                                                   "perm", "msglvl", "set_phase")):
+        return None
+    import ctypes
+
+    size = scaled.shape[0]
+    data = scaled.data
+    ia = scaled.indptr.astype(np.int32) + 1
+    ja = scaled.indices.astype(np.int32) + 1
+    int_p, double_p = ctypes.POINTER(ctypes.c_int32), ctypes.POINTER(ctypes.c_double)
+    solver.factorized_A = sp.csr_matrix((0, 0))
+
+    def call(rhs: np.ndarray) -> np.ndarray:
+        b = np.asfortranarray(rhs, dtype=np.float64)
+        x = np.zeros_like(b)
+        error = ctypes.c_int32(0)
+        solver.set_phase(33)
+        solver._mkl_pardiso(solver.pt.ctypes.data_as(ctypes.POINTER(solver._pt_type[0])),
+                            ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(1)),
+                            ctypes.byref(ctypes.c_int32(solver.mtype)),
+                            ctypes.byref(ctypes.c_int32(33)), ctypes.byref(ctypes.c_int32(size)),
+                            data.ctypes.data_as(double_p), ia.ctypes.data_as(int_p),
+                            ja.ctypes.data_as(int_p), solver.perm.ctypes.data_as(int_p),
+                            ctypes.byref(ctypes.c_int32(1 if b.ndim == 1 else b.shape[1])),
+                            solver.iparm.ctypes.data_as(int_p),
+                            ctypes.byref(ctypes.c_int32(solver.msglvl)),
+                            b.ctypes.data_as(double_p), x.ctypes.data_as(double_p),
+                            ctypes.byref(error))
+        if error.value != 0:
+            raise LinearSolverError(f"PARDISO solve failed (error {error.value})")
+        return np.ascontiguousarray(x).reshape(rhs.shape)
+
+    return call
 
 
 def _free(solver) -> None:

@@ -86,3 +86,49 @@ def test_singular_raises(backend):
 def test_bad_backend_name():
     with pytest.raises(ValueError):
         linear.solver_name("mumps")
+
+
+def test_preferred_backend_applies_inside_the_block_only(monkeypatch):
+    monkeypatch.delenv(linear.ENV_VARIABLE, raising=False)
+    assert linear.solver_name(size=100) == "scipy"  # auto: small -> SuperLU
+    expected = "pardiso" if linear.pardiso_available() else "scipy"
+    with linear.preferred_backend("pardiso"):
+        assert linear.solver_name(size=100) == expected
+        with linear.preferred_backend("scipy"):
+            assert linear.solver_name(size=10**6) == "scipy"
+        assert linear.factorize(laplacian_2d(5)).backend == expected
+    assert linear.solver_name(size=100) == "scipy"
+    with linear.preferred_backend("auto"):
+        assert linear.solver_name(size=100) == "scipy"
+    monkeypatch.setenv(linear.ENV_VARIABLE, "scipy")  # the environment overrides the case
+    with linear.preferred_backend("pardiso"):
+        assert linear.solver_name(size=100) == "scipy"
+    with pytest.raises(ValueError, match="unknown linear solver 'mumps'"):
+        with linear.preferred_backend("mumps"):
+            pass
+
+
+def test_preferred_pardiso_without_mkl_falls_back_with_a_warning(monkeypatch):
+    monkeypatch.delenv(linear.ENV_VARIABLE, raising=False)
+    monkeypatch.setattr(linear, "_PARDISO_AVAILABLE", False)
+    monkeypatch.setattr(linear, "_fallback_warned", False)
+    with pytest.warns(RuntimeWarning, match="pypardiso is not available"):
+        with linear.preferred_backend("pardiso"):
+            assert linear.solver_name(size=10**6) == "scipy"
+
+
+@pytest.mark.skipif(not linear.pardiso_available(), reason="pypardiso not importable")
+def test_direct_pardiso_solve_phase_matches_pypardiso():
+    """The phase-33 shortcut returns what PyPardisoSolver.solve returns, for 1 and k rhs."""
+    matrix = saddle_point(80, 10, seed=5)
+    scaled, _, _ = linear._equilibrate(linear._as_square_csr(matrix))
+    solver = linear._new_pardiso_solver()
+    solver.factorize(scaled)
+    reference = [np.asarray(solver.solve(scaled, rhs)) for rhs in
+                 (np.ones(scaled.shape[0]), np.arange(2.0 * scaled.shape[0]).reshape(-1, 2))]
+    direct = linear._phase33_caller(solver, scaled)
+    assert direct is not None
+    np.testing.assert_allclose(direct(np.ones(scaled.shape[0])), reference[0], rtol=1e-13)
+    np.testing.assert_allclose(direct(np.arange(2.0 * scaled.shape[0]).reshape(-1, 2)),
+                               reference[1].reshape(-1, 2), rtol=1e-13)
+    linear._free(solver)

@@ -251,3 +251,27 @@ def test_load_control_stops_after_max_steps():
     assert path.load_parameters[-1] == pytest.approx(0.3)
     u = path.final_state[0]
     assert u + u**3 == pytest.approx(0.3, abs=1e-9)
+
+
+def test_load_control_lands_exactly_on_load_end():
+    """Ten steps of 0.1 sum to 1 - 1.1e-16 in floating point (asserted below); the path must
+    still end at load_end itself (scenes key their report states by it)."""
+    assert sum([0.1] * 10) != 1.0
+
+    class Spring:
+        size = 1
+
+        def residual(self, state, load_parameter):
+            return state - load_parameter
+
+        def tangent(self, state, load_parameter):
+            return sp.eye(1, format="csr")
+
+        def load_derivative(self, state, load_parameter):
+            return np.array([-1.0])
+
+    seen = []
+    result = load_control(Spring(), np.zeros(1), 0.0, 1.0, initial_step=0.1, max_step=0.1,
+                          min_step=1e-9, callback=lambda step, s, x, info: seen.append(s))
+    assert result.status == "completed"
+    assert seen[-1] == 1.0 and len(seen) == 11
