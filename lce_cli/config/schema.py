@@ -380,6 +380,13 @@ class BilayerStudy(Section):
         " temperature and follow where it goes (pseudo-transient relaxation)",
     )
     eigenvalues: int = Field(2, ge=1, description="lowest tangent eigenvalues tracked per step")
+    symmetry_classes: list[Literal["SS", "AS", "SA", "AA"]] = Field(
+        default_factory=lambda: ["SS", "AS", "SA", "AA"],
+        description="symmetry classes of the quarter model whose stability is tracked: parity"
+        " of the displacement about x = 0 then y = 0 (S symmetric, A antisymmetric; the path"
+        " itself is SS); SS alone is 4x cheaper but blind to twist and tilted-axis modes",
+        min_length=1,
+    )
 
 
 class BilayerCase(Case):

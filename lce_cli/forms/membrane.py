@@ -186,11 +186,13 @@ class GridBending:
     Parameters: ``grid`` (nx, ny) scalar node numbers (dof = 3 node + component) of a surface
     z = const, ``spacing`` (dx, dy), ``modulus`` D (N m), ``poisson_ratio``, ``n_u`` (number
     of displacement dofs), ``mirror`` (bool, bool) for the lines x = X[0], y = Y[0],
-    ``axes`` the in-plane coordinate axes of the grid's two directions.
+    ``axes`` the in-plane coordinate axes of the grid's two directions, ``parity`` (+1 or -1
+    per mirrored line) whether the displacement is mirror symmetric or antisymmetric about it
+    (the stability of the other symmetry classes of a quarter model).
     """
 
     def __init__(self, grid: np.ndarray, spacing, modulus: float, poisson_ratio: float,
-                 n_u: int, mirror=(True, True), axes=(0, 1)):
+                 n_u: int, mirror=(True, True), axes=(0, 1), parity=(1, 1)):
         import scipy.sparse as sp
 
         grid = np.asarray(grid, dtype=np.int64)
@@ -219,8 +221,9 @@ class GridBending:
                     if offset == -1:
                         below = i < 0
                         i = np.abs(i)
-                        if axes[axis] == c:
-                            sign[below] = -1.0
+                        # mirror image: the normal component flips; an antisymmetric field
+                        # (parity -1) is minus that image
+                        sign[below] = (-1.0 if axes[axis] == c else 1.0) * parity[axis]
                     r.append(rows.ravel())
                     col.append(3 * node(i).ravel() + c)
                     val.append(coef * sign.ravel() / h**2)
@@ -229,6 +232,8 @@ class GridBending:
             w_along = np.full(centres.size, h)
             if mirror[axis]:
                 w_along[0] = 0.5 * h
+            else:  # a free edge at the start too: its first stencil covers the half spacing
+                w_along[0] += 0.5 * h
             w_along[-1] += 0.5 * h  # the last stencil also covers the half spacing to the edge
             hy = (dy, dx)[axis]
             w_across = np.full(other.size, hy)

@@ -35,6 +35,9 @@ concentrated couple: a kink in the last element that sharpens under refinement a
 otherwise dominate the mean); ``*_edge`` the values at the middle of the free edges;
 ``*_overall`` the plate averages including that strip, from the angle the surface turns
 through between the symmetry line and the free edge (:func:`turning_curvature`).
+``surface_roughness``: the largest node-to-node jump of the unfiltered second differences
+in the interior over the larger mean curvature; a smooth surface stays below ~0.1, a film
+wrinkling at the element scale gives 1-30 (a warning is printed above 0.5).
 Curvatures differ through the thickness at finite strain (at 80 degC the LCE mid-plane is
 curved 17 % more than the film, kappa/(1 - kappa d)): the film surface is the one reported
 and compared with theory.
@@ -70,6 +73,7 @@ from lce_cli.scenes import bilayer_theory as theory
 from lce_cli.scenes.base import (
     Scene,
     SceneResult,
+    SubspacePath,
     inverse_bulk_modulus,
     newton_options,
     output_mesh,
@@ -80,6 +84,7 @@ from lce_cli.scenes.base import (
 SHAPES = {0: "flat", 1: "saddle", 2: "cylinder", 3: "cylinder"}
 SHAPE_AXES = {0: None, 1: None, 2: "director", 3: "across"}
 FLAT_HEIGHT = 0.01  # of the plate thickness
+ROUGH = 0.5  # surface_roughness above which the film is taken as wrinkled at the mesh scale
 HALF = 0.5  # minor curvature over its natural value at the saddle/cylinder boundary
 PAPER = {"note": "Fig. 6 shows saddles at 70 and 80 degC for every aspect ratio drawn; no "
                  "curvature values are printed"}
@@ -141,7 +146,6 @@ class Plate:
                                          film.thickness, film.E, film.nu)
             extra.append(self.membrane)
         X = self.assembler.basis.doflocs
-        scale = max(self.length, self.width)
         # top-surface grid (z = t): Q2 nodes on a (2 nx + 1) x (2 ny + 1) lattice
         on_top = np.flatnonzero(np.abs(X[2] - self.t) < 1e-9 * self.t)
         xs, ys = np.unique(np.round(X[0, on_top], 12)), np.unique(np.round(X[1, on_top], 12))
@@ -158,13 +162,61 @@ class Plate:
             self.bending = GridBending(self.top_grid, (xs[1] - xs[0], ys[1] - ys[0]), modulus,
                                        film.nu, self.assembler.n_u)
             extra.append(self.bending)
-        fixed = [3 * np.flatnonzero(np.abs(X[0]) < 1e-9 * scale),
-                 3 * np.flatnonzero(np.abs(X[1]) < 1e-9 * scale) + 1]
-        origin = np.flatnonzero((np.abs(X[0]) + np.abs(X[1]) + np.abs(X[2])) < 1e-9 * scale)
-        fixed.append(3 * origin + 2)
-        constraints = Constraints(self.assembler.n_u, np.unique(np.concatenate(fixed)))
-        self.problem = FEProblem(self.assembler, regions, self.load, constraints, extra)
+        self.regions, self._class_problems = regions, {}
+        self.problem = FEProblem(self.assembler, regions, self.load,
+                                 self.class_constraints("SS"), extra)
         self.problem.total_energy = self.total_energy
+
+    # ------------------------------------------------------------------ symmetry classes
+    def class_constraints(self, name: str) -> Constraints:
+        """Constraints of symmetry class ``name`` (parity of u about x = 0, then y = 0) with
+        its rigid-body modes removed by point supports.  Reflection in x = 0 maps (u_x, u_y,
+        u_z)(x) to (-u_x, u_y, u_z)(-x): a symmetric field has u_x = 0 on the plane, an
+        antisymmetric one u_y = u_z = 0.  The full plate's rigid modes fall into the classes
+        SS: T_z; AS: T_x, R_y; SA: T_y, R_x; AA: R_z; each is fixed by one or two point dofs
+        (u_z at the bottom centre; u_x or u_y at the bottom and top centre; u_y at the corner
+        (L/2, 0, 0))."""
+        X = self.assembler.basis.doflocs
+        scale = max(self.length, self.width)
+        small = 1e-9 * scale
+        on_x0, on_y0 = np.flatnonzero(np.abs(X[0]) < small), np.flatnonzero(np.abs(X[1]) < small)
+        axis_nodes = np.abs(X[0]) + np.abs(X[1]) < small
+        bottom = np.flatnonzero(axis_nodes & (np.abs(X[2]) < small))
+        top = np.flatnonzero(axis_nodes & (np.abs(X[2] - self.t) < small))
+        fixed = [3 * on_x0] if name[0] == "S" else [3 * on_x0 + 1, 3 * on_x0 + 2]
+        fixed += [3 * on_y0 + 1] if name[1] == "S" else [3 * on_y0, 3 * on_y0 + 2]
+        if name == "SS":
+            fixed.append(3 * bottom + 2)
+        elif name == "AS":
+            fixed += [3 * bottom, 3 * top]
+        elif name == "SA":
+            fixed += [3 * bottom + 1, 3 * top + 1]
+        elif name == "AA":
+            corner = np.flatnonzero((np.abs(X[0] - 0.5 * self.length) < small)
+                                    & (np.abs(X[1]) < small) & (np.abs(X[2]) < small))
+            fixed.append(3 * corner + 1)
+        else:
+            raise ValueError(f"unknown symmetry class {name!r}; use SS, AS, SA or AA")
+        return Constraints(self.assembler.n_u, np.unique(np.concatenate(fixed)))
+
+    def stability_view(self, name: str):
+        """The problem whose stability hooks give class ``name``'s spectrum at a path state
+        (the path itself is SS): a :class:`SubspacePath` over the class's own FEProblem (its
+        constraints; the film bending mirrored with the class's parity)."""
+        if name == "SS":
+            return self.problem
+        if name not in self._class_problems:
+            extra = [self.membrane] if self.membrane is not None else []
+            if self.bending is not None:
+                parity = tuple(1 if letter == "S" else -1 for letter in name)
+                extra.append(GridBending(self.top_grid, (self.grid_x[1] - self.grid_x[0],
+                                                         self.grid_y[1] - self.grid_y[0]),
+                                         self.bending.modulus, self.bending.nu,
+                                         self.assembler.n_u, parity=parity))
+            problem = FEProblem(self.assembler, self.regions, self.load,
+                                self.class_constraints(name), extra)
+            self._class_problems[name] = SubspacePath(self.problem, problem)
+        return self._class_problems[name]
 
     # ------------------------------------------------------------------ measurements
     def top_positions(self, full: np.ndarray) -> np.ndarray:
@@ -176,9 +228,9 @@ class Plate:
     def curvatures(self, full: np.ndarray) -> dict[str, float]:
         """Centre and mean curvatures (1/m, positive convex toward the film) and height range."""
         x = self.top_positions(full)
-        kxx, kyy = surface_curvatures(x, self.grid_x[1] - self.grid_x[0],
-                                      self.grid_y[1] - self.grid_y[0])
-        kxx, kyy = smooth(kxx), smooth(kyy)
+        raw_xx, raw_yy = surface_curvatures(x, self.grid_x[1] - self.grid_x[0],
+                                            self.grid_y[1] - self.grid_y[0])
+        kxx, kyy = smooth(raw_xx), smooth(raw_yy)
         # the interior: a free-edge strip one plate thickness wide is left out (the film's end
         # loads the edge by a concentrated couple: a local kink that grows as the mesh is refined)
         inside_x = self.grid_x <= max(0.5 * self.length - self.t, 0.25 * self.length) + 1e-12
@@ -189,7 +241,14 @@ class Plate:
         height = float(x[..., 2].max() - x[..., 2].min())
         overall = [turning_curvature(x, spacing, axis) for axis, spacing in
                    ((0, self.grid_x[1] - self.grid_x[0]), (1, self.grid_y[1] - self.grid_y[0]))]
-        return {"curvature_parallel_overall": overall[0],
+        # mesh-scale wrinkling of the film shows as node-to-node jumps of the raw second
+        # differences (docs/bilayer.md, "Film bending"): smooth surfaces stay below ~0.1
+        scale = max(abs(float(np.sum(weights * k[interior]))) for k in (kxx, kyy))
+        jumps = [np.abs(np.diff(raw[interior], axis=axis)).max(initial=0.0)
+                 for raw, axis in ((raw_xx, 0), (raw_yy, 1))]
+        roughness = float(max(jumps) / scale) if scale > 0 else 0.0
+        return {"surface_roughness": roughness,
+                "curvature_parallel_overall": overall[0],
                 "curvature_perpendicular_overall": overall[1],
                 "curvature_parallel": float(kxx[0, 0]),
                 "curvature_perpendicular": float(kyy[0, 0]),
@@ -385,47 +444,69 @@ def follow_heating(plate: Plate, case, callback, monitor=None) -> dict:
 
 
 class EigenTracker:
-    """Lowest eigenvalues of the tangent at every converged step; first sign change kept."""
+    """Lowest eigenvalues of every tracked symmetry class at every converged step; the first
+    sign change of each class's lowest eigenvalue is kept as a bracket for locate_critical."""
 
-    def __init__(self, problem, count: int):
+    def __init__(self, plate: Plate, count: int, classes=("SS",)):
         from lce_cli.solver.stability import stability_mass
 
-        self.problem, self.count = problem, count
-        self.mass = stability_mass(problem)
-        self.rows: list[tuple[float, ...]] = []
-        self.bracket = None
+        self.count, self.classes = count, tuple(classes)
+        self.views = {name: plate.stability_view(name) for name in self.classes}
+        self.masses = {name: stability_mass(view) for name, view in self.views.items()}
+        self.rows: list[tuple[float, ...]] = []  # (s, lowest of each class)
+        self.brackets: dict[str, tuple] = {}
         self._previous = None
         self.seconds = 0.0
 
     def __call__(self, step, s, state, info=None):
-        from lce_cli.solver.stability import lowest_eigenpairs
+        from lce_cli.solver.stability import lowest_eigenpairs, stability_tangent
 
         started = time.perf_counter()
-        values, _ = lowest_eigenpairs(self.problem.tangent(state, s), self.mass, self.count)
+        lowest = []
+        for name in self.classes:
+            view = self.views[name]
+            # the path's own class keeps ``count`` values; the others only need their lowest
+            values, _ = lowest_eigenpairs(stability_tangent(view, state, s), self.masses[name],
+                                          self.count if name == "SS" else 1)
+            lowest.append(float(values[0]))
         self.seconds += time.perf_counter() - started
-        if self.rows and self.bracket is None and self.rows[-1][1] * values[0] <= 0:
-            self.bracket = ([(self._previous[0], self._previous[1]), (s, state.copy())],
-                            (self.rows[-1][1], float(values[0])))
-        self.rows.append((float(s), *map(float, values)))
+        if self.rows:
+            for k, name in enumerate(self.classes):
+                if name not in self.brackets and self.rows[-1][k + 1] * lowest[k] <= 0:
+                    self.brackets[name] = (
+                        [(self._previous[0], self._previous[1]), (s, state.copy())],
+                        (self.rows[-1][k + 1], lowest[k]))
+        self.rows.append((float(s), *lowest))
         self._previous = (float(s), state.copy())
         if info is not None:
-            info["lowest_eigenvalue"] = float(values[0])
-        return values
+            info["lowest_eigenvalue"] = min(lowest)
+        return lowest
+
+    def ratios(self) -> np.ndarray:
+        """Each class's lowest eigenvalue over its value at the first step (rows x classes)."""
+        table = np.array(self.rows)[:, 1:]
+        return table / table[0]
 
 
 def analyse(scene: Scene, case, recorder) -> SceneResult:
     plate: Plate = scene.info["plate"]
-    problem, load = plate.problem, plate.load
+    load = plate.load
     timing: dict[str, float] = {}
-    tracker = EigenTracker(problem, case.study.eigenvalues) if case.analysis.stability else None
+    tracker = (EigenTracker(plate, case.study.eigenvalues, case.study.symmetry_classes)
+               if case.analysis.stability else None)
     rows: list[dict] = []
     last = {}
 
     def callback(step, s, state, info):
         values = path_values(plate, state, s)
         if tracker is not None and tracker.rows and tracker.rows[-1][0] == s:
-            values["lowest_eigenvalue"] = tracker.rows[-1][1]
-            values["eigenvalue_ratio"] = tracker.rows[-1][1] / tracker.rows[0][1]
+            ratios = tracker.ratios()[-1]
+            values["lowest_eigenvalue"] = min(tracker.rows[-1][1:])
+            values["eigenvalue_ratio"] = float(ratios.min())
+            for name, mu, ratio in zip(tracker.classes, tracker.rows[-1][1:], ratios,
+                                       strict=True):
+                values[f"lowest_eigenvalue_{name}"] = mu
+                values[f"eigenvalue_ratio_{name}"] = float(ratio)
         rows.append({"load_parameter": s, "temperature": load.temperature_at(s), **values})
         recorder.record(step, s, state, values, info)
         last["state"], last["s"] = state, s
@@ -435,6 +516,18 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     timing["heating_path"] = time.perf_counter() - started
 
     quantities, units, reference = {}, {}, {}
+    roughest = max(rows, key=lambda row: row["surface_roughness"])
+    quantities["surface_roughness_max"] = roughest["surface_roughness"]
+    units["surface_roughness_max"] = "1"
+    if roughest["surface_roughness"] > ROUGH:
+        import warnings
+
+        first = next(row for row in rows if row["surface_roughness"] > ROUGH)
+        warnings.warn(f"the film surface is rough at the element scale from "
+                      f"{first['temperature']:.1f} degC (surface_roughness up to "
+                      f"{roughest['surface_roughness']:.2g} > {ROUGH:g}): the compressed film "
+                      "wrinkles on this mesh; raise film.bending or refine mesh.element_size "
+                      "(docs/bilayer.md)", stacklevel=2)
     extra: dict = {"paper": PAPER, "divisions": plate.counts, "film_model": case.film.model,
                    "length": plate.length, "width": plate.width,
                    "aspect_ratio": plate.length / plate.width,
@@ -485,30 +578,48 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
         table = np.array(tracker.rows)
         recorder.writer.write_array("eigenvalues", table,
                                     {"columns": "load_parameter " + " ".join(
-                                        f"mu_{i}" for i in range(table.shape[1] - 1))})
-        quantities["lowest_eigenvalue_min_ratio"] = float(table[:, 1].min() / table[0, 1])
+                                        f"mu_{name}" for name in tracker.classes)})
+        ratios = tracker.ratios()
+        quantities["lowest_eigenvalue_min_ratio"] = float(ratios.min())
         units["lowest_eigenvalue_min_ratio"] = "1"
-        crossing = None
-        if tracker.bracket is not None:
+        crossings = {}
+        for k, name in enumerate(tracker.classes):
+            quantities[f"lowest_eigenvalue_min_ratio_{name}"] = float(ratios[:, k].min())
+            units[f"lowest_eigenvalue_min_ratio_{name}"] = "1"
+            if name not in tracker.brackets:
+                continue
             from lce_cli.solver.stability import locate_critical
 
-            points, mus = tracker.bracket
-            critical = locate_critical(problem, points, eigenvalues=mus,
+            points, mus = tracker.brackets[name]
+            critical = locate_critical(tracker.views[name], points, eigenvalues=mus,
+                                       mass=tracker.masses[name],
                                        newton_options=newton_options(case))
-            crossing = {"load_parameter": critical.load_parameter,
-                        "temperature": load.temperature_at(critical.load_parameter),
-                        "eigenvalue": critical.eigenvalue}
-            u = _mode_displacement(problem, critical.mode)
-            recorder.writer.write_mode(0, {"displacement": u}, crossing)
+            crossings[name] = {"load_parameter": critical.load_parameter,
+                               "temperature": load.temperature_at(critical.load_parameter),
+                               "eigenvalue": critical.eigenvalue}
+            view = tracker.views[name]
+            owner = getattr(view, "stability_problem", view)
+            u = _mode_displacement(owner, critical.mode)
+            recorder.writer.write_mode(len(crossings) - 1, {"displacement": u},
+                                       {"symmetry_class": name, **crossings[name]})
+        first = min(crossings.values(), key=lambda c: c["load_parameter"], default=None)
         extra["stability"] = {
-            "crossing": crossing,
-            "transition": "bifurcation" if crossing else "smooth (no eigenvalue crossing)",
+            "classes": list(tracker.classes),
+            "class_meaning": "parity of the displacement about x = 0 (across the director), "
+                             "then y = 0: S symmetric, A antisymmetric; the path is SS",
+            "crossings": crossings,
+            "crossing": first,
+            "transition": ("bifurcation" if crossings else
+                           "smooth (no eigenvalue crossing in any tracked class)"),
             "eigensolve_seconds": tracker.seconds,
-            "lowest_eigenvalue_first": float(table[0, 1]),
-            "lowest_eigenvalue_last": float(table[-1, 1]),
-            "min_ratio": quantities["lowest_eigenvalue_min_ratio"],
+            "lowest_eigenvalue_first": dict(zip(tracker.classes, map(float, table[0, 1:]),
+                                                strict=True)),
+            "lowest_eigenvalue_last": dict(zip(tracker.classes, map(float, table[-1, 1:]),
+                                               strict=True)),
+            "min_ratio": {name: float(ratios[:, k].min())
+                          for k, name in enumerate(tracker.classes)},
         }
-        quantities["eigenvalue_crossings"] = 0.0 if crossing is None else 1.0
+        quantities["eigenvalue_crossings"] = float(len(crossings))
         units["eigenvalue_crossings"] = "1"
 
     if case.study.competing_shape:

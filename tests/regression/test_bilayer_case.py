@@ -29,6 +29,11 @@ def test_bilayer_case_runs_and_reports(summary):
                                                     rel=0.04)
     assert q["curvature_ratio"] < 0
     assert q["eigenvalue_crossings"] == 0
+    # stability tracked in all four symmetry classes of the quarter model, none near zero
+    assert data["stability"]["classes"] == ["SS", "AS", "SA", "AA"]
+    assert all(0.2 < q[f"lowest_eigenvalue_min_ratio_{c}"] <= 1.0 + 1e-9
+               for c in ("SS", "AS", "SA", "AA"))
+    assert q["surface_roughness_max"] < 0.5  # the regularised film stays smooth
     assert "curvature_parallel_40" in q and data["shapes"]["40"] == "saddle"
     assert (out / "curvature_vs_temperature.png").exists()
     assert (out / "deformed_plate.png").exists()

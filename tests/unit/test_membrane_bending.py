@@ -70,3 +70,37 @@ def test_translation_is_free_and_anticlastic_coupling():
         u[:, 2] = 0.5 * (k1 * x**2 + k2 * y**2).ravel()
         expected = 0.5 * 2.0 * (k1**2 + k2**2 + 2 * 0.3 * k1 * k2) * 0.4 * 0.4
         assert term.energy(u.ravel()) == pytest.approx(expected, rel=0.05)
+
+
+@pytest.mark.parametrize("parity", [(1, 1), (-1, 1), (1, -1), (-1, -1)])
+def test_quarter_lattice_is_a_quarter_of_the_full_lattice_in_every_symmetry_class(parity):
+    """A field of the given parity about x = 0 and y = 0 on the full lattice (no mirror, free
+    edges all round) has exactly 4x the energy of its quarter with ``parity``."""
+    n, h = 4, 0.1  # quarter: nodes 0..n; full: -n..n
+    coords = np.arange(-n, n + 1) * h
+    X, Y = np.meshgrid(coords, coords, indexing="ij")
+    rng = np.random.default_rng(3)
+    base = rng.standard_normal((3, n + 1, n + 1))
+    field = np.zeros((3, 2 * n + 1, 2 * n + 1))
+    for c in range(3):
+        # component c's parity about x = 0: the field's parity, flipped for u_x (normal to it)
+        px = parity[0] * (-1 if c == 0 else 1)
+        py = parity[1] * (-1 if c == 1 else 1)
+        q = base[c].copy()
+        if px == -1:
+            q[0, :] = 0.0
+        if py == -1:
+            q[:, 0] = 0.0
+        field[c, n:, n:] = q
+        field[c, :n, n:] = px * q[:0:-1, :]
+        field[c, n:, :n] = py * q[:, :0:-1]
+        field[c, :n, :n] = px * py * q[:0:-1, :0:-1]
+    full_grid = np.arange((2 * n + 1) ** 2).reshape(2 * n + 1, 2 * n + 1)
+    full = GridBending(full_grid, (h, h), 2.0, 0.3, 3 * full_grid.size, mirror=(False, False))
+    quarter_grid = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
+    quarter = GridBending(quarter_grid, (h, h), 2.0, 0.3, 3 * quarter_grid.size,
+                          mirror=(True, True), parity=parity)
+    u_full = np.moveaxis(field, 0, -1).reshape(-1, 3).ravel()
+    u_quarter = np.moveaxis(field[:, n:, n:], 0, -1).reshape(-1, 3).ravel()
+    assert full.energy(u_full) == pytest.approx(4.0 * quarter.energy(u_quarter), rel=1e-12)
+    assert X.shape == Y.shape  # lattice built as intended
