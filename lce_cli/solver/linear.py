@@ -377,6 +377,64 @@ def factorize(matrix, backend: str | None = None) -> Solve:
     return solve
 
 
+_DENSE_INERTIA_LIMIT = 3000
+
+
+def inertia(matrix) -> tuple[int, int, int] | None:
+    """(positive, negative, perturbed) eigenvalue counts of a symmetric matrix (Sylvester's law
+    of inertia on an LDL^T factorization), or ``None`` where no symmetric-indefinite
+    factorization is available (no PARDISO and more than ``_DENSE_INERTIA_LIMIT`` unknowns).
+
+    Why: shift-invert Lanczos returns the eigenvalues *nearest* its shift, so a mode whose
+    eigenvalue jumps far below zero between two path steps (a film wrinkling at the element
+    scale: -5e14 beside +6e9 measured on a bilayer strip) can go unseen; the number of negative
+    pivots cannot.  The matrix is scaled symmetrically first (D A D has A's inertia).
+    PARDISO: real symmetric indefinite (mtype -2, Bunch-Kaufman pivoting, weighted matching),
+    iparm(22)/(23) the counts, iparm(14) the pivots it had to perturb (a count near a
+    singular matrix is then uncertain).  Fallback: dense ``scipy.linalg.ldl``.
+    """
+    csr = _as_square_csr(matrix)
+    size = csr.shape[0]
+    magnitude = np.abs(csr)
+    row_max = np.asarray(magnitude.max(axis=1).todense()).ravel()
+    if np.any(row_max == 0):
+        raise LinearSolverError("matrix has an empty row: inertia undefined (singular)")
+    d = sp.diags(1.0 / np.sqrt(row_max))
+    scaled = sp.csr_matrix(d @ csr @ d)
+    if _PARDISO_AVAILABLE:
+        upper = sp.triu(scaled, format="coo")
+        # symmetric PARDISO storage needs every diagonal entry, zeros included
+        rows = np.concatenate([upper.row, np.arange(size)])
+        cols = np.concatenate([upper.col, np.arange(size)])
+        data = np.concatenate([upper.data, np.zeros(size)])
+        upper = sp.csr_matrix((data, (rows, cols)), shape=(size, size))
+        upper.sum_duplicates()
+        upper.sort_indices()
+        solver = _new_pardiso_solver()
+        solver.set_matrix_type(-2)
+        solver.mtype = -2
+        solver.iparm[:] = 0
+        for index, value in ((0, 1), (1, 2), (9, 8), (10, 1), (12, 1), (20, 1), (34, 0)):
+            solver.iparm[index] = value
+        try:
+            solver.factorize(upper)
+            counts = (int(solver.iparm[21]), int(solver.iparm[22]), int(solver.iparm[13]))
+        except Exception as error:  # PyPardisoError
+            raise LinearSolverError(f"PARDISO LDL^T failed: {error}") from error
+        finally:
+            _free(solver)
+        return counts
+    if size > _DENSE_INERTIA_LIMIT:
+        return None
+    import scipy.linalg as la
+
+    _, block_diagonal, _ = la.ldl(scaled.toarray())
+    values = np.linalg.eigvalsh(block_diagonal)
+    tiny = 1e-13 * np.abs(values).max()
+    return (int(np.sum(values > tiny)), int(np.sum(values < -tiny)),
+            int(np.sum(np.abs(values) <= tiny)))
+
+
 def solve(matrix, rhs: np.ndarray, backend: str | None = None) -> np.ndarray:
     """One-shot convenience: ``factorize(matrix, backend)(rhs)``."""
     return factorize(matrix, backend)(rhs)

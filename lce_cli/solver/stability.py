@@ -114,6 +114,11 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
     negative multiple of the stiffness/mass scale; along a path pass the previous eigenvalue
     minus a margin (see :class:`StabilityMonitor`).
 
+    Limitation: the values returned are the ones nearest the shift; an eigenvalue far below it
+    (a mode that dives to -1e14 while the soft spectrum sits at +1e9) need not be among them.
+    Where that matters count the negative directions with :func:`linear.inertia` (Sylvester),
+    as the bilayer scene does at every step.
+
     For a saddle-point K the values are those of the displacement tangent restricted to the
     constraint kernel (module docstring). Returns ``(values ascending, vectors (n, count))``,
     vectors M-normalized. Small problems (n <= 60) are solved densely.

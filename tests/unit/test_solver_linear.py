@@ -132,3 +132,38 @@ def test_direct_pardiso_solve_phase_matches_pypardiso():
     np.testing.assert_allclose(direct(np.arange(2.0 * scaled.shape[0]).reshape(-1, 2)),
                                reference[1].reshape(-1, 2), rtol=1e-13)
     linear._free(solver)
+
+
+def saddle_with_spectrum(n_u: int, n_p: int, negative: int, seed: int = 7) -> sp.csr_matrix:
+    """[[A, B^T], [B, 0]], A with ``negative`` eigenvalues ~ -1e14 and the rest 1e9..1e12 (a
+    film mode far below a soft positive spectrum), B full rank and badly scaled."""
+    rng = np.random.default_rng(seed)
+    q, _ = np.linalg.qr(rng.standard_normal((n_u, n_u)))
+    values = np.concatenate([-np.logspace(14, 15, negative), np.logspace(9, 12, n_u - negative)])
+    A = (q * values) @ q.T
+    B = rng.standard_normal((n_p, n_u)) * 1e-3
+    return sp.csr_matrix(np.block([[A, B.T], [B, np.zeros((n_p, n_p))]]))
+
+
+@pytest.mark.parametrize("negative", [0, 1, 3])
+@pytest.mark.parametrize("pardiso", [True, False])
+def test_inertia_counts_the_constrained_negative_directions(monkeypatch, negative, pardiso):
+    """Sylvester: inertia([[A, B^T], [B, 0]]) = inertia(A on ker B) + (n_p, n_p) split, i.e.
+    negatives = n_p + negative eigenvalues of A on the kernel (here A's own, being far from
+    the coupling's scale).  PARDISO's LDL^T and the dense fallback agree."""
+    if pardiso and not linear.pardiso_available():
+        pytest.skip("pypardiso not importable")
+    monkeypatch.setattr(linear, "_PARDISO_AVAILABLE", pardiso and linear.pardiso_available())
+    positive, negatives, perturbed = linear.inertia(saddle_with_spectrum(60, 12, negative))
+    assert (positive, negatives) == (60 - negative, 12 + negative)
+    assert perturbed == 0
+
+
+def test_inertia_sees_a_mode_the_shift_invert_lanczos_misses():
+    from lce_cli.solver.stability import lowest_eigenpairs
+
+    matrix = saddle_with_spectrum(80, 10, 1)
+    mass = sp.block_diag([sp.eye(80), sp.csr_matrix((10, 10))], format="csr")
+    values, _ = lowest_eigenpairs(matrix, mass, 1, shift=0.0)
+    assert values[0] > 0  # the value nearest the shift, not the lowest (documented limitation)
+    assert linear.inertia(matrix)[1] == 10 + 1
