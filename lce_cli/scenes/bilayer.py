@@ -35,9 +35,11 @@ concentrated couple: a kink in the last element that sharpens under refinement a
 otherwise dominate the mean); ``*_edge`` the values at the middle of the free edges;
 ``*_overall`` the plate averages including that strip, from the angle the surface turns
 through between the symmetry line and the free edge (:func:`turning_curvature`).
-``surface_roughness``: the largest node-to-node jump of the unfiltered second differences
-in the interior over the larger mean curvature; a smooth surface stays below ~0.1, a film
-wrinkling at the element scale gives 1-30 (a warning is printed above 0.5).
+``surface_roughness``: the largest second difference (zig-zag) between neighbouring nodes of
+the unfiltered curvatures in the interior over the larger mean curvature: a smooth surface
+stays below ~0.5 (measured 0.35-0.4), a film wrinkling at the element scale gives 2-30 (a
+warning above 1; the inertia count of the stability check is the rigorous test of an unstable
+state, this one catches a path that has already jumped onto a wrinkled branch).
 Curvatures differ through the thickness at finite strain (at 80 degC the LCE mid-plane is
 curved 17 % more than the film, kappa/(1 - kappa d)): the film surface is the one reported
 and compared with theory.
@@ -84,7 +86,7 @@ from lce_cli.scenes.base import (
 SHAPES = {0: "flat", 1: "saddle", 2: "cylinder", 3: "cylinder"}
 SHAPE_AXES = {0: None, 1: None, 2: "director", 3: "across"}
 FLAT_HEIGHT = 0.01  # of the plate thickness
-ROUGH = 0.5  # surface_roughness above which the film is taken as wrinkled at the mesh scale
+ROUGH = 1.0  # surface_roughness above which the film is taken as wrinkled at the mesh scale
 HALF = 0.5  # minor curvature over its natural value at the saddle/cylinder boundary
 PAPER = {"note": "Fig. 6 shows saddles at 70 and 80 degC for every aspect ratio drawn; no "
                  "curvature values are printed"}
@@ -241,10 +243,11 @@ class Plate:
         height = float(x[..., 2].max() - x[..., 2].min())
         overall = [turning_curvature(x, spacing, axis) for axis, spacing in
                    ((0, self.grid_x[1] - self.grid_x[0]), (1, self.grid_y[1] - self.grid_y[0]))]
-        # mesh-scale wrinkling of the film shows as node-to-node jumps of the raw second
-        # differences (docs/bilayer.md, "Film bending"): smooth surfaces stay below ~0.1
+        # mesh-scale wrinkling of the film shows as a node-to-node zig-zag of the raw second
+        # differences (docs/bilayer.md, "Film bending"); a curvature that merely varies over
+        # the plate (small plates: over one thickness) has small second differences of it
         scale = max(abs(float(np.sum(weights * k[interior]))) for k in (kxx, kyy))
-        jumps = [np.abs(np.diff(raw[interior], axis=axis)).max(initial=0.0)
+        jumps = [np.abs(np.diff(raw[interior], n=2, axis=axis)).max(initial=0.0)
                  for raw, axis in ((raw_xx, 0), (raw_yy, 1))]
         roughness = float(max(jumps) / scale) if scale > 0 else 0.0
         return {"surface_roughness": roughness,

@@ -33,7 +33,8 @@ def test_bilayer_case_runs_and_reports(summary):
     assert data["stability"]["classes"] == ["SS", "AS", "SA", "AA"]
     assert all(0.2 < q[f"lowest_eigenvalue_min_ratio_{c}"] <= 1.0 + 1e-9
                for c in ("SS", "AS", "SA", "AA"))
-    assert q["surface_roughness_max"] < 0.5  # the regularised film stays smooth
+    assert q["surface_roughness_max"] < 1.0  # the regularised film stays smooth
+    assert q["unstable_directions_final"] == 0  # inertia: stable in every class
     assert "curvature_parallel_40" in q and data["shapes"]["40"] == "saddle"
     assert (out / "curvature_vs_temperature.png").exists()
     assert (out / "deformed_plate.png").exists()
