@@ -163,7 +163,30 @@ class MembraneFilm:
         return float((mean - radius).min()), float((mean + radius).max())
 
 
-class GridBending:
+class QuadraticTerm:
+    """An ``extra_terms`` object of energy 1/2 u^T K u with a constant matrix K: residual K u,
+    tangent K (the film bending terms: quadratic in u, so their tangent never changes)."""
+
+    def _set_matrix(self, matrix) -> None:
+        import scipy.sparse as sp
+
+        self.matrix = sp.csr_matrix(matrix)
+        self.matrix.sum_duplicates()
+        coo = self.matrix.tocoo()
+        self._coo = (coo.row, coo.col, coo.data)
+
+    def energy(self, u_full: np.ndarray, load_parameter: float = 0.0) -> float:
+        u = np.asarray(u_full)[: self.n_u]
+        return float(0.5 * u @ (self.matrix @ u))
+
+    def residual(self, u_full: np.ndarray, load_parameter: float) -> np.ndarray:
+        return self.matrix @ np.asarray(u_full)[: self.n_u]
+
+    def tangent(self, u_full: np.ndarray, load_parameter: float):
+        return self._coo
+
+
+class GridBending(QuadraticTerm):
     """The film's bending energy on a regular node lattice of its surface (quadratic, exact
     tangent), an ``extra_terms`` object like :class:`MembraneFilm`.
 
@@ -276,20 +299,7 @@ class GridBending:
                                       grid[a, b + 1].ravel(), grid[a, b].ravel()]) + c)),
                 shape=(a.size, self.n_u))
             K = K + D * 2.0 * (1.0 - nu) * (dx * dy) * (mixed.T @ mixed)
-        self.matrix = sp.csr_matrix(K)
-        self.matrix.sum_duplicates()
-        coo = self.matrix.tocoo()
-        self._coo = (coo.row, coo.col, coo.data)
-
-    def energy(self, u_full: np.ndarray, load_parameter: float = 0.0) -> float:
-        u = np.asarray(u_full)[: self.n_u]
-        return float(0.5 * u @ (self.matrix @ u))
-
-    def residual(self, u_full: np.ndarray, load_parameter: float) -> np.ndarray:
-        return self.matrix @ np.asarray(u_full)[: self.n_u]
-
-    def tangent(self, u_full: np.ndarray, load_parameter: float):
-        return self._coo
+        self._set_matrix(K)
 
 
 def plate_bending_modulus(youngs_modulus: float, thickness: float, poisson_ratio: float) -> float:
@@ -297,4 +307,4 @@ def plate_bending_modulus(youngs_modulus: float, thickness: float, poisson_ratio
     return youngs_modulus * thickness**3 / (12.0 * (1.0 - poisson_ratio**2))
 
 
-__all__ = ["GridBending", "MembraneFilm", "plate_bending_modulus"]
+__all__ = ["GridBending", "MembraneFilm", "QuadraticTerm", "plate_bending_modulus"]

@@ -65,7 +65,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from lce_cli.forms.membrane import GridBending, plate_bending_modulus
+from lce_cli.forms.membrane import GridBending, QuadraticTerm, plate_bending_modulus
 from lce_cli.model import Constraints, FEProblem
 from lce_cli.scenes import bilayer as B
 from lce_cli.scenes import bilayer_theory as theory
@@ -89,7 +89,7 @@ def strip_case(case, axis: str):
     return strip
 
 
-class MirroredBending:
+class MirroredBending(QuadraticTerm):
     """The Plate's :class:`GridBending` with the far face of the straight axis made a symmetry
     plane of the lattice instead of a free edge (an ``extra_terms`` object, constant matrix).
 
@@ -159,20 +159,7 @@ class MirroredBending:
                 cross = before[:-1].T @ half_nu @ curved_stencil(n - 2, c)
                 K = K - D * nu * (cross + cross.T)
         self.modulus, self.nu, self.n_u = D, nu, n_u
-        self.matrix = sp.csr_matrix(base.matrix + K)
-        self.matrix.sum_duplicates()
-        coo = self.matrix.tocoo()
-        self._coo = (coo.row, coo.col, coo.data)
-
-    def energy(self, u_full: np.ndarray, load_parameter: float = 0.0) -> float:
-        u = np.asarray(u_full)[: self.n_u]
-        return float(0.5 * u @ (self.matrix @ u))
-
-    def residual(self, u_full: np.ndarray, load_parameter: float) -> np.ndarray:
-        return self.matrix @ np.asarray(u_full)[: self.n_u]
-
-    def tangent(self, u_full: np.ndarray, load_parameter: float):
-        return self._coo
+        self._set_matrix(base.matrix + K)
 
 
 class StripPlate(B.Plate):
