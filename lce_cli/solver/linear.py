@@ -344,8 +344,12 @@ def _phase33_caller(solver, scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.
 
 
 def _free(solver) -> None:
+    """Release the instance's PARDISO memory: phase -1 (everything of this handle; each
+    factorization has its own handle).  Phase 0 frees only L and U and leaked ~50 MB of
+    ordering and symbolic data per factorization on an 18k-unknown plate (RSS grew without
+    bound over a path: 9.6 GB measured)."""
     try:
-        solver.free_memory(everything=False)
+        solver.free_memory(everything=True)
     except Exception:  # pragma: no cover - best effort at interpreter shutdown
         pass
 
