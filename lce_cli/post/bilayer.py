@@ -262,8 +262,10 @@ def curvature_vs_size(sweep_dir: str | Path, out: str | Path | None = None,
                       temperatures=(70.0, 80.0)) -> Path:
     """Mean curvatures vs plate length (one line per aspect ratio and temperature), with the
     natural (finite-strain) values and the half-value transition sizes of the squares."""
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
     records = read_sweep(sweep_dir)
-    figure = _figure(figsize=(6.4, 4.4))
+    figure = _figure(figsize=(10.0, 4.8))
     ax = figure.add_subplot(1, 1, 1)
     ratios = sorted({round(r["aspect_ratio"], 6) for r in records})
     for i, T in enumerate(temperatures):
@@ -278,15 +280,27 @@ def curvature_vs_size(sweep_dir: str | Path, out: str | Path | None = None,
                     label=f"κ∥ {T:g} °C, L/W = {ratio:g}")
             ax.plot(L * 1e3, kq * 1e-3, f"C{2 * i + 1}{style}", marker="s", ms=3,
                     label=f"κ⊥ {T:g} °C, L/W = {ratio:g}")
+        first = records[0]
+        k = _at_temperature(first, T)
+        for name, colour in (("parallel", 2 * i), ("perpendicular", 2 * i + 1)):
+            natural = first["path"][f"curvature_{name}_finite_strain"][k] * 1e-3
+            ax.axhline(natural, color=f"C{colour}", lw=0.8, ls=(0, (1, 3)))
         size = transition_size(records, T)
         if np.isfinite(size):
-            ax.axvline(size * 1e3, color=f"C{2 * i + 1}", lw=0.8, alpha=0.6)
+            ax.axvline(size * 1e3, color=f"C{2 * i + 1}", lw=0.8, alpha=0.6,
+                       label=f"κ⊥ at half natural, square, {T:g} °C: {size * 1e3:.2f} mm")
+    ax.plot([], [], color="grey", lw=0.8, ls=(0, (1, 3)), label="natural (finite-strain) value")
     ax.axhline(0.0, color="k", lw=0.5)
     ax.set_xscale("log")
-    ax.set_xlabel("plate length along the director (mm)")
-    ax.set_ylabel("mean curvature (1/mm)")
-    ax.legend(fontsize=6, ncol=2)
+    ax.xaxis.set_major_formatter(ScalarFormatter())
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.set_xticks(sorted({round(r["length"] * 1e3, 6) for r in records}))
+    ax.set_xlabel("plate length along the director L (mm)")
+    ax.set_ylabel("mean curvature over the interior (1/mm)")
+    ax.set_title("Curvatures vs plate size (convex toward the film > 0)", fontsize=9)
+    ax.legend(fontsize=6, loc="center left", bbox_to_anchor=(1.01, 0.5))
     ax.grid(alpha=0.3)
+    figure.subplots_adjust(left=0.08, right=0.70)
     target = Path(out) if out else Path(sweep_dir) / "curvature_vs_size.png"
     return _save(figure, target)
 
