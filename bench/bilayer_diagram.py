@@ -1,7 +1,7 @@
 """Shape diagram of paper Fig. 6 and curvature vs plate size from an `lce sweep` directory.
 
     lce sweep cases/bilayer.yaml --param geometry.aspect_ratio --values 0.5,1,2 \
-        --param geometry.length --values 0.75mm,1mm,1.5mm,2mm,3mm,4mm --workers 2 \
+        --param geometry.length --values 0.5mm,0.75mm,1mm,1.5mm,2mm,3mm --workers 2 \
         -o out/bilayer_sweep --set output.xdmf=false --set output.plots=false --quiet
     python bench/bilayer_diagram.py out/bilayer_sweep
 """
@@ -16,5 +16,9 @@ if __name__ == "__main__":
     print(curvature_vs_size(sweep))
     records = read_sweep(sweep)
     for T in (70.0, 80.0):
-        print(f"square: minor curvature at half its natural value at L = "
-              f"{transition_size(records, T) * 1e3:.2f} mm ({T:g} degC)")
+        for ratio in sorted({round(r["aspect_ratio"], 6) for r in records}):
+            interior = transition_size(records, T, ratio)
+            whole = transition_size(records, T, ratio, measure="perpendicular_fraction_overall")
+            print(f"L/W = {ratio:g}, {T:g} degC: minor curvature at half its natural value at "
+                  f"L = {interior * 1e3:.2f} mm (interior mean), {whole * 1e3:.2f} mm (whole "
+                  f"plate)")

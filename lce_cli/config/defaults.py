@@ -37,7 +37,7 @@ SCENE_DEFAULTS: dict[str, dict[str, Any]] = {
     },
     "bilayer": {
         "lce": {"E": "0.24 MPa", "director": [1, 0, 0]},
-        "temperature": {"reference": 30.0, "final": 80.0},
+        "temperature": {"reference": 30.0, "final": 80.0, "steps": 10},
         "model": "3d",
         "film": {"thickness": "986 nm", "E": "3.25 GPa", "nu": 0.32},
         "contact": {"enabled": False},

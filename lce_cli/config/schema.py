@@ -384,7 +384,8 @@ class BilayerStudy(Section):
         default_factory=lambda: ["SS", "AS", "SA", "AA"],
         description="symmetry classes of the quarter model whose stability is tracked: parity"
         " of the displacement about x = 0 then y = 0 (S symmetric, A antisymmetric; the path"
-        " itself is SS); SS alone is 4x cheaper but blind to twist and tilted-axis modes",
+        " itself is SS); SS alone saves ~40 % of a plate's time but is blind to twist and"
+        " tilted-axis modes",
         min_length=1,
     )
 
