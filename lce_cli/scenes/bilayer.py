@@ -20,9 +20,13 @@ Model
   nothing else (the plate is free).  Modes antisymmetric about a mid-plane (twist) are
   outside the quarter model.
 * Load control on the smooth load parameter (linear in r), landing exactly on every
-  ``study.report_temperatures``; the lowest eigenvalues of the tangent are tracked at every
-  converged step (``lowest_eigenpairs``, shift 0) and any sign change is refined with
-  ``locate_critical``: a bifurcation would show as a crossing, a smooth transition as none.
+  ``study.report_temperatures``.  Stability at every converged step in each symmetry class of
+  the quarter mesh (``study.symmetry_classes``: parity about x = 0 and y = 0; the path is SS,
+  the others are the twist and mixed modes the quarter path cannot show): the number of
+  unstable directions by the inertia of an LDL^T (rigorous; a change is bisected) and the
+  lowest eigenvalue by shift-invert Lanczos (every step for SS, at the report temperatures for
+  the others; a sign change is refined with ``locate_critical``).  A bifurcation shows as a
+  crossing, a smooth transition as none.
 
 Curvatures (1/m) are measured on the deformed top surface (the film; in the resolved model
 the film/LCE interface), positive when convex toward the film: kappa = -n . x_,aa / |x_,a|^2
