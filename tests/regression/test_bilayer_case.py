@@ -38,3 +38,25 @@ def test_bilayer_case_runs_and_reports(summary):
     assert "curvature_parallel_40" in q and data["shapes"]["40"] == "saddle"
     assert (out / "curvature_vs_temperature.png").exists()
     assert (out / "deformed_plate.png").exists()
+
+
+@pytest.mark.slow
+def test_inertia_flags_the_film_wrinkling_mode_that_lanczos_misses(tmp_path):
+    """The plate with the most compressed film of the 6 x 3 sweep (L/W = 0.5, L = 1.5 mm,
+    -0.61 % at 80 degC): the inertia finds negative directions from ~79 degC in the SS and SA
+    classes while the Lanczos values nearest zero stay positive; a stiffer regularisation
+    (300 x D_f) removes them and moves the curvatures by < 2 % (a film artefact, not a shape
+    bifurcation).  Measured: 79.13 degC (SS), 79.05 degC (SA)."""
+    common = ["geometry.length=1.5mm", "geometry.aspect_ratio=0.5", "output.xdmf=false",
+              "output.plots=false"]
+    run_case(CASE, tmp_path / "a", overrides=common)
+    run_case(CASE, tmp_path / "b", overrides=common + ["film.bending=300"])
+    a, b = (json.loads((tmp_path / x / "summary.json").read_text()) for x in "ab")
+    crossings = a["stability"]["crossings"]
+    assert set(crossings) == {"SS", "SA"}
+    assert all(78.5 < c["temperature"] < 80.0 and "inertia" in c["detected_by"]
+               for c in crossings.values())
+    assert min(a["stability"]["lowest_eigenvalue_last"].values()) > 0  # Lanczos: all positive
+    assert b["quantities"]["unstable_directions_final"] == 0
+    for key in ("curvature_parallel_mean", "curvature_perpendicular_mean"):
+        assert a["quantities"][key] == pytest.approx(b["quantities"][key], rel=0.02)

@@ -1,0 +1,208 @@
+"""Stability of the bilayer path in the symmetry classes of its quarter model.
+
+The heating path is solved on the doubly symmetric (SS) quarter; the plate's other modes
+(twist AA, and the mixed AS/SA) live in the other parity classes of the same mesh
+(:meth:`lce_cli.scenes.bilayer.Plate.stability_view`).  At every converged step
+:class:`EigenTracker` counts each class's unstable directions by Sylvester's inertia of an
+LDL^T (rigorous: a mode far below zero cannot hide) and takes the lowest eigenvalue by
+shift-invert Lanczos (how far from a crossing); :func:`stability_summary` refines what changed.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from lce_cli.scenes.base import newton_options
+
+if TYPE_CHECKING:  # the Plate builds the class views; imported for the annotation only
+    from lce_cli.scenes.bilayer import Plate
+
+
+class EigenTracker:
+    """Lowest eigenvalues of every tracked symmetry class at every converged step; the first
+    sign change of each class's lowest eigenvalue is kept as a bracket for locate_critical."""
+
+    def __init__(self, plate: Plate, count: int, classes=("SS",), lanczos_at=None):
+        from lce_cli.solver.stability import stability_mass
+
+        self.count, self.classes = count, tuple(classes)
+        # Lanczos values of the classes other than SS only at these load parameters (and the
+        # start): their crossings are caught by the inertia at every step; None = every step
+        self.lanczos_at = None if lanczos_at is None else {float(v) for v in lanczos_at}
+        self.path_problem = plate.problem
+        self.views = {name: plate.stability_view(name) for name in self.classes}
+        self.masses = {name: stability_mass(view) for name, view in self.views.items()}
+        self.rows: list[tuple[float, ...]] = []  # (s, lowest of each class)
+        self.unstable: list[tuple[int | None, ...]] = []  # unstable directions of each class
+        self.brackets: dict[str, tuple] = {}
+        self.inertia_brackets: dict[str, tuple] = {}
+        self._negatives0: dict[str, int] = {}
+        self._previous = None
+        self.seconds = 0.0
+
+    def unstable_directions(self, name: str, tangent) -> int | None:
+        """Negative eigenvalues of the class's tangent beyond those of the stable start (the
+        pressure multipliers' own), by Sylvester's inertia; None where no LDL^T is available.
+        Unlike the Lanczos values this cannot miss a mode that dives far below zero."""
+        from lce_cli.solver.linear import inertia
+
+        counts = inertia(tangent)
+        if counts is None:
+            return None
+        self._negatives0.setdefault(name, counts[1])
+        return counts[1] - self._negatives0[name]
+
+    def __call__(self, step, s, state, info=None):
+        from lce_cli.solver.stability import lowest_eigenpairs, stability_tangent
+
+        started = time.perf_counter()
+        lowest, unstable = [], []
+        for name in self.classes:
+            view = self.views[name]
+            tangent = stability_tangent(view, state, s)
+            if (name == "SS" or not self.rows or self.lanczos_at is None
+                    or float(s) in self.lanczos_at):
+                # the path's own class keeps ``count`` values; the others need their lowest
+                values, _ = lowest_eigenpairs(tangent, self.masses[name],
+                                              self.count if name == "SS" else 1)
+                lowest.append(float(values[0]))
+            else:
+                lowest.append(math.nan)
+            unstable.append(self.unstable_directions(name, tangent))
+        self.seconds += time.perf_counter() - started
+        if self.rows:
+            for k, name in enumerate(self.classes):
+                if name not in self.brackets and self._last_value(k) * lowest[k] <= 0:
+                    self.brackets[name] = (
+                        [(self._previous[0], self._previous[1]), (s, state.copy())],
+                        (self.rows[-1][k + 1], lowest[k]))
+                before = self.unstable[-1][k]
+                if (name not in self.inertia_brackets and before is not None
+                        and unstable[k] is not None and unstable[k] != before):
+                    self.inertia_brackets[name] = (
+                        [(self._previous[0], self._previous[1]), (s, state.copy())],
+                        (before, unstable[k]))
+        self.rows.append((float(s), *lowest))
+        self.unstable.append(tuple(unstable))
+        self._previous = (float(s), state.copy())
+        if info is not None:
+            info["lowest_eigenvalue"] = float(np.nanmin(lowest))
+        return lowest
+
+    def _last_value(self, k: int) -> float:
+        """The latest Lanczos value of class k (nan-skipping); nan compares as no change."""
+        for row in reversed(self.rows):
+            if not math.isnan(row[k + 1]):
+                return row[k + 1]
+        return math.nan
+
+    def ratios(self) -> np.ndarray:
+        """Each class's lowest eigenvalue over its value at the first step (rows x classes)."""
+        table = np.array(self.rows)[:, 1:]
+        return table / table[0]
+
+
+def stability_summary(tracker: EigenTracker, load, case, recorder) -> tuple[dict, dict, dict]:
+    """Quantities, units and the summary's ``stability`` entry from a finished tracker: the
+    eigenvalue table written to results.h5, each class's minimum ratio, every crossing refined
+    (Lanczos sign change: ``locate_critical``, its mode written; inertia change: bisection)."""
+    quantities: dict[str, float] = {}
+    units: dict[str, str] = {}
+    table = np.array(tracker.rows)
+    recorder.writer.write_array("eigenvalues", table,
+                                {"columns": "load_parameter " + " ".join(
+                                    f"mu_{name}" for name in tracker.classes)})
+    ratios = tracker.ratios()
+    quantities["lowest_eigenvalue_min_ratio"] = float(np.nanmin(ratios))
+    units["lowest_eigenvalue_min_ratio"] = "1"
+    crossings = {}
+    for k, name in enumerate(tracker.classes):
+        quantities[f"lowest_eigenvalue_min_ratio_{name}"] = float(np.nanmin(ratios[:, k]))
+        units[f"lowest_eigenvalue_min_ratio_{name}"] = "1"
+        if name not in tracker.brackets:
+            continue
+        from lce_cli.solver.stability import locate_critical
+
+        points, mus = tracker.brackets[name]
+        critical = locate_critical(tracker.views[name], points, eigenvalues=mus,
+                                   mass=tracker.masses[name],
+                                   newton_options=newton_options(case))
+        crossings[name] = {"load_parameter": critical.load_parameter,
+                           "temperature": load.temperature_at(critical.load_parameter),
+                           "eigenvalue": critical.eigenvalue}
+        view = tracker.views[name]
+        owner = getattr(view, "stability_problem", view)
+        u = _mode_displacement(owner, critical.mode)
+        recorder.writer.write_mode(len(crossings) - 1, {"displacement": u},
+                                   {"symmetry_class": name, **crossings[name]})
+    for name, (points, counts) in tracker.inertia_brackets.items():
+        if name in crossings:
+            continue
+        s_change, s_before = locate_inertia_change(tracker, name, points, counts, case)
+        crossings[name] = {"load_parameter": s_change,
+                           "temperature": load.temperature_at(s_change),
+                           "temperature_last_stable": load.temperature_at(s_before),
+                           "unstable_directions": counts[1],
+                           "detected_by": "inertia (the Lanczos values stayed positive)"}
+    last_counts = dict(zip(tracker.classes, tracker.unstable[-1], strict=True))
+    quantities["unstable_directions_final"] = float(sum(c or 0 for c in
+                                                        last_counts.values()))
+    units["unstable_directions_final"] = "1"
+    first = min(crossings.values(), key=lambda c: c["load_parameter"], default=None)
+    stability = {
+        "classes": list(tracker.classes),
+        "class_meaning": "parity of the displacement about x = 0 (across the director), "
+                         "then y = 0: S symmetric, A antisymmetric; the path is SS",
+        "crossings": crossings,
+        "crossing": first,
+        "transition": ("bifurcation" if crossings else
+                       "smooth (no eigenvalue crossing in any tracked class)"),
+        "unstable_directions_final": last_counts,
+        "inertia_checked": all(c is not None for c in tracker.unstable[-1]),
+        "eigensolve_seconds": tracker.seconds,
+        "lowest_eigenvalue_first": dict(zip(tracker.classes, map(float, table[0, 1:]),
+                                            strict=True)),
+        "lowest_eigenvalue_last": dict(zip(tracker.classes, map(float, table[-1, 1:]),
+                                           strict=True)),
+        "min_ratio": {name: float(np.nanmin(ratios[:, k]))
+                      for k, name in enumerate(tracker.classes)},
+    }
+    quantities["eigenvalue_crossings"] = float(len(crossings))
+    units["eigenvalue_crossings"] = "1"
+    return quantities, units, stability
+
+
+def locate_inertia_change(tracker: EigenTracker, name: str, points, counts, case,
+                          tolerance: float = 1e-3) -> tuple[float, float]:
+    """Bisect the load parameter between two path points whose inertia differs until the
+    interval is below ``tolerance``; each probe is a Newton solve from the nearer state and one
+    LDL^T.  Returns (first load found with the new count, last with the old)."""
+    from lce_cli.solver.newton import newton
+    from lce_cli.solver.stability import stability_tangent
+
+    (s_a, x_a), (s_b, x_b) = points
+    problem, view = tracker.path_problem, tracker.views[name]
+    for _ in range(30):
+        if abs(s_b - s_a) <= tolerance:
+            break
+        s_mid = 0.5 * (s_a + s_b)
+        guess = x_a + (s_mid - s_a) / (s_b - s_a) * (x_b - x_a)
+        x_mid = newton(problem, guess, s_mid, **newton_options(case)).state
+        count = tracker.unstable_directions(name, stability_tangent(view, x_mid, s_mid))
+        if count == counts[0]:
+            s_a, x_a = s_mid, x_mid
+        else:
+            s_b, x_b = s_mid, x_mid
+    return float(s_b), float(s_a)
+
+
+def _mode_displacement(problem, mode: np.ndarray) -> np.ndarray:
+    full = np.zeros(problem.assembler.size)
+    mapped = problem._mapped
+    full[mapped] = mode[problem.mapping[mapped]]
+    u = full[: problem.assembler.n_u].reshape(-1, 3)
+    return u[problem.assembler.basis.nodal_dofs[0]]
