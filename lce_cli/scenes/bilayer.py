@@ -580,10 +580,12 @@ def cylinder_state(plate: Plate, curvature: float, axis: int, s: float) -> np.nd
     return state
 
 
-def relax(problem, state: np.ndarray, s: float, *, max_iterations: int = 200,
+def relax(problem, state: np.ndarray, s: float, *, max_iterations: int = 400,
           rtol: float = 1e-9, damping: float | None = None) -> tuple[np.ndarray, dict]:
     """Pseudo-transient continuation to an equilibrium: (K + c M) dx = -R with c = c0 |R|/|R0|
-    (switched evolution relaxation), each step capped at a tenth of the plate thickness."""
+    (switched evolution relaxation), each step capped at a tenth of the plate thickness (a cap
+    that grows after descending steps was tried: 133 iterations instead of 105 on a 3 mm plate).
+    A 4 mm plate uncurling from one cylinder to the other needs more than 200 steps."""
     from lce_cli.solver import linear
     from lce_cli.solver.newton import problem_norm, reference_norm
 
