@@ -146,14 +146,12 @@ def saddle_with_spectrum(n_u: int, n_p: int, negative: int, seed: int = 7) -> sp
 
 
 @pytest.mark.parametrize("negative", [0, 1, 3])
-@pytest.mark.parametrize("pardiso", [True, False])
+@pytest.mark.parametrize("pardiso", [False] + ([True] if linear.pardiso_available() else []))
 def test_inertia_counts_the_constrained_negative_directions(monkeypatch, negative, pardiso):
     """Sylvester: inertia([[A, B^T], [B, 0]]) = inertia(A on ker B) + (n_p, n_p) split, i.e.
     negatives = n_p + negative eigenvalues of A on the kernel (here A's own, being far from
-    the coupling's scale).  PARDISO's LDL^T and the dense fallback agree."""
-    if pardiso and not linear.pardiso_available():
-        pytest.skip("pypardiso not importable")
-    monkeypatch.setattr(linear, "_PARDISO_AVAILABLE", pardiso and linear.pardiso_available())
+    the coupling's scale).  PARDISO's LDL^T (where installed) and the dense fallback agree."""
+    monkeypatch.setattr(linear, "_PARDISO_AVAILABLE", pardiso)
     positive, negatives, perturbed = linear.inertia(saddle_with_spectrum(60, 12, negative))
     assert (positive, negatives) == (60 - negative, 12 + negative)
     assert perturbed == 0
