@@ -93,7 +93,44 @@ def bilayer(results: Results, out_dir: Path) -> list[Path]:
             _plate_axes(figure, (1, len(picks), i + 1), X, Y, Z, W,
                         f"T = {T[min(k, T.size - 1)]:.1f} °C, colour: w")
         files.append(_save(figure, out_dir / "deformed_plate.png"))
+    made = stability_vs_temperature(path, out_dir)
+    if made is not None:
+        files.append(made)
     return files
+
+
+CLASS_LABELS = {"SS": "SS (path: saddle/cylinder)", "AS": "AS", "SA": "SA",
+                "AA": "AA (twist)"}
+
+
+def stability_vs_temperature(path, out_dir: Path) -> Path | None:
+    """The evidence for smooth vs bifurcation: each symmetry class's lowest eigenvalue over its
+    30 degC value (Lanczos) and its number of unstable directions (inertia) along the path."""
+    classes = [c for c in CLASS_LABELS if f"eigenvalue_ratio_{c}" in path]
+    if not classes:
+        return None
+    T = np.asarray(path["temperature"])
+    figure = _figure(figsize=(6.4, 5.2))
+    top, bottom = figure.add_subplot(2, 1, 1), figure.add_subplot(2, 1, 2, sharex=None)
+    for i, name in enumerate(classes):
+        ratio = np.asarray(path[f"eigenvalue_ratio_{name}"], dtype=float)
+        keep = np.isfinite(ratio)
+        top.plot(T[keep], ratio[keep], f"C{i}-o", ms=3, label=CLASS_LABELS[name])
+        key = f"unstable_directions_{name}"
+        if key in path:
+            bottom.step(T, np.asarray(path[key], dtype=float) + 0.04 * i, f"C{i}-",
+                        where="post", label=CLASS_LABELS[name])
+    top.axhline(0.0, color="k", lw=0.6)
+    top.set_ylabel("lowest μ / μ at 30 °C (Lanczos)", fontsize=8)
+    top.set_title("Stability along the heating path (a crossing of 0 = bifurcation)",
+                  fontsize=9)
+    top.legend(fontsize=7)
+    top.grid(alpha=0.3)
+    bottom.set_xlabel("temperature (°C)")
+    bottom.set_ylabel("unstable directions\n(inertia)", fontsize=8)
+    bottom.set_ylim(-0.3, max(1.5, bottom.get_ylim()[1]))
+    bottom.grid(alpha=0.3)
+    return _save(figure, out_dir / "stability_vs_temperature.png")
 
 
 # ----------------------------------------------------------------------------- sweeps

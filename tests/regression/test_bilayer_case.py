@@ -38,6 +38,7 @@ def test_bilayer_case_runs_and_reports(summary):
     assert "curvature_parallel_40" in q and data["shapes"]["40"] == "saddle"
     assert (out / "curvature_vs_temperature.png").exists()
     assert (out / "deformed_plate.png").exists()
+    assert (out / "stability_vs_temperature.png").exists()
 
 
 @pytest.mark.slow
