@@ -33,7 +33,7 @@ class EigenTracker:
         # Lanczos values of the classes other than SS only at these load parameters (and the
         # start): their crossings are caught by the inertia at every step; None = every step
         self.lanczos_at = None if lanczos_at is None else {float(v) for v in lanczos_at}
-        self.path_problem = plate.problem
+        self.path_problem, self.top_grid = plate.problem, plate.top_grid
         self.views = {name: plate.stability_view(name) for name in self.classes}
         self.masses = {name: stability_mass(view) for name, view in self.views.items()}
         self.rows: list[tuple[float, ...]] = []  # (s, lowest of each class)
@@ -147,7 +147,8 @@ def stability_summary(tracker: EigenTracker, load, case, recorder) -> tuple[dict
                            "temperature": load.temperature_at(s_change),
                            "temperature_last_stable": load.temperature_at(s_before),
                            "unstable_directions": counts[1],
-                           "detected_by": "inertia (the Lanczos values stayed positive)"}
+                           "detected_by": "inertia (the Lanczos values stayed positive)",
+                           **unstable_mode_at_end(tracker, name)}
     last_counts = dict(zip(tracker.classes, tracker.unstable[-1], strict=True))
     quantities["unstable_directions_final"] = float(sum(c or 0 for c in
                                                         last_counts.values()))
@@ -174,6 +175,39 @@ def stability_summary(tracker: EigenTracker, load, case, recorder) -> tuple[dict
     quantities["eigenvalue_crossings"] = float(len(crossings))
     units["eigenvalue_crossings"] = "1"
     return quantities, units, stability
+
+
+FILM_MODE_ROUGHNESS = 0.1  # zig-zag above which an unstable mode is the film's (< ~10 nodes)
+
+
+def unstable_mode_at_end(tracker: EigenTracker, name: str) -> dict:
+    """The lowest eigenpair of class ``name`` at the last tracked state (by spectrum slicing:
+    it may lie far below the values Lanczos saw) and what it is: ``mode_roughness`` is the
+    mode's out-of-plane displacement on the film lattice, ||second difference|| / (4 ||w||)
+    along the worse axis (1 for a node-to-node zig-zag, ~(k h)^2 for a smooth plate mode);
+    above ``FILM_MODE_ROUGHNESS`` the mode is the film wrinkling at the element scale (a
+    regularisation limit: raise film.bending or refine), else a mode of the plate."""
+    from lce_cli.solver.stability import lowest_by_slicing, stability_tangent
+
+    if tracker._previous is None or name not in tracker._negatives0:
+        return {}
+    s, state = tracker._previous
+    view = tracker.views[name]
+    found = lowest_by_slicing(stability_tangent(view, state, s), tracker.masses[name],
+                              tracker._negatives0[name])
+    if found is None:
+        return {}
+    values, vectors = found
+    owner = getattr(view, "stability_problem", view)
+    full = np.zeros(owner.assembler.size)
+    full[owner._mapped] = vectors[owner.mapping[owner._mapped], 0]
+    w = full[: owner.assembler.n_u].reshape(-1, 3)[tracker.top_grid, 2]
+    size = float(np.linalg.norm(w)) or 1.0
+    roughness = max(float(np.linalg.norm(np.diff(w, n=2, axis=axis))) / (4.0 * size)
+                    for axis in (0, 1))
+    kind = ("film wrinkling at the element scale (raise film.bending or refine the mesh)"
+            if roughness > FILM_MODE_ROUGHNESS else "plate mode")
+    return {"eigenvalue_at_end": float(values[0]), "mode_roughness": roughness, "kind": kind}
 
 
 def locate_inertia_change(tracker: EigenTracker, name: str, points, counts, case,

@@ -167,6 +167,48 @@ class CriticalPoint:
     history: list[tuple[float, float]] = field(default_factory=list)  # (load, mu) evaluated
 
 
+def count_below(stiffness, mass, shift: float, reference_negatives: int) -> int | None:
+    """How many eigenvalues of K v = mu M v lie below ``shift``: the negative pivots of
+    K - shift M beyond ``reference_negatives`` (those of the multipliers, which M does not
+    touch), by Sylvester's law of inertia.  None where no LDL^T is available."""
+    counts = linear.inertia(sp.csr_matrix(stiffness - shift * mass))
+    return None if counts is None else counts[1] - reference_negatives
+
+
+def lowest_by_slicing(stiffness, mass, reference_negatives: int, *, start: float | None = None,
+                      max_slices: int = 60) -> tuple[np.ndarray, np.ndarray] | None:
+    """The lowest eigenpair of K v = mu M v when it may lie far below the soft spectrum.
+
+    Spectrum slicing: inertia counts of K - sigma M (:func:`count_below`) walk sigma down by
+    decades until no eigenvalue is below it, then bisect (on log |sigma|) to within a factor
+    1.5 under the lowest eigenvalue, where shift-invert Lanczos converges at once.  Shift-invert
+    at 0 alone returns the values nearest 0 and can miss such a mode (a film wrinkling at the
+    element scale: -5e14 beside +6e9).  Returns ``None`` without an LDL^T backend or if no
+    eigenvalue is negative.
+    """
+    stiffness, mass = sp.csr_matrix(stiffness, dtype=float), sp.csr_matrix(mass, dtype=float)
+    if count_below(stiffness, mass, 0.0, reference_negatives) in (None, 0):
+        return None
+    if start is None:  # a typical stiffness-to-mass ratio of the dofs
+        diag_m = mass.diagonal()
+        active = diag_m > 0
+        start = -float(np.median(np.abs(stiffness.diagonal()[active]) / diag_m[active])) or -1.0
+    low, high = float(min(start, -1e-300)), 0.0
+    for _ in range(max_slices):  # down by decades until nothing is below
+        if count_below(stiffness, mass, low, reference_negatives) == 0:
+            break
+        high, low = low, 10.0 * low
+    for _ in range(max_slices):  # bisect in log|sigma| between "none below" and "some below"
+        if high < 0 and low / high <= 1.5:
+            break
+        middle = -math.sqrt(low * high) if high < 0 else 0.5 * low
+        if count_below(stiffness, mass, middle, reference_negatives) == 0:
+            low = middle
+        else:
+            high = middle
+    return lowest_eigenpairs(stiffness, mass, 1, shift=low)
+
+
 def stability_tangent(problem, state, load_parameter):
     """The tangent whose spectrum decides stability: ``problem.stability_tangent`` if the
     problem defines one (e.g. the antisymmetric block of a structure whose fundamental path is

@@ -57,6 +57,9 @@ def test_inertia_flags_the_film_wrinkling_mode_that_lanczos_misses(tmp_path):
     assert set(crossings) == {"SS", "SA"}
     assert all(78.5 < c["temperature"] < 80.0 and "inertia" in c["detected_by"]
                for c in crossings.values())
+    # the mode, found by spectrum slicing far below the Lanczos values, is the film's own
+    assert all(c["eigenvalue_at_end"] < 0 and c["kind"].startswith("film")
+               for c in crossings.values())
     assert min(a["stability"]["lowest_eigenvalue_last"].values()) > 0  # Lanczos: all positive
     assert b["quantities"]["unstable_directions_final"] == 0
     for key in ("curvature_parallel_mean", "curvature_perpendicular_mean"):

@@ -199,3 +199,33 @@ def test_drift_check():
     mass = sp.diags(rng.uniform(1, 2, 10))
     assert stability.drift_check(2.0 * mode, mode, mass) == pytest.approx(2.0)
     assert stability.drift_check(2.0 * mode, mode, mass, relative=True) == pytest.approx(1.0)
+
+
+def test_slicing_finds_the_mode_far_below_that_shift_invert_at_zero_misses():
+    """K = [[A, B^T], [B, 0]], M = diag(I, 0): the pencil's eigenvalues are those of A on ker B
+    (computed here densely with a null-space basis).  One of them is ~ -1e14 beside a soft
+    positive spectrum from 1e9: shift-invert at 0 returns a positive value, slicing the
+    spectrum by inertia counts returns the true lowest."""
+    from scipy.linalg import null_space
+
+    from lce_cli.solver import linear
+    from lce_cli.solver.stability import count_below, lowest_by_slicing, lowest_eigenpairs
+
+    rng = np.random.default_rng(11)
+    n_u, n_p = 70, 10
+    q, _ = np.linalg.qr(rng.standard_normal((n_u, n_u)))
+    A = (q * np.concatenate([[-3e14], np.logspace(9, 12, n_u - 1)])) @ q.T
+    B = rng.standard_normal((n_p, n_u)) * 1e-3
+    K = sp.csr_matrix(np.block([[A, B.T], [B, np.zeros((n_p, n_p))]]))
+    M = sp.block_diag([sp.eye(n_u), sp.csr_matrix((n_p, n_p))], format="csr")
+    N = null_space(B)
+    exact = np.linalg.eigvalsh(N.T @ A @ N)
+    reference = n_p  # the multipliers' negative pivots
+    assert count_below(K, M, 0.0, reference) == int(np.sum(exact < 0)) >= 1
+    near_zero, _ = lowest_eigenpairs(K, M, 1, shift=0.0)
+    assert near_zero[0] > 0
+    values, vectors = lowest_by_slicing(K, M, reference)
+    assert values[0] == pytest.approx(exact[0], rel=1e-8)
+    residual = K @ vectors[:, 0] - values[0] * (M @ vectors[:, 0])
+    assert np.linalg.norm(residual) <= 1e-6 * abs(values[0]) * np.linalg.norm(vectors[:n_u, 0])
+    assert linear.inertia(K)[1] == reference + 1
