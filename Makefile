@@ -8,10 +8,12 @@ OUT ?= out/$(basename $(notdir $(CASE)))
 .PHONY: run test test-all bench lint study diagram clean venv
 
 $(BIN)/lce: pyproject.toml
+	@echo "lce: creating $(VENV) and installing lce with its dependencies (about a minute, once)"
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -e ".[dev]"
 	touch $(BIN)/lce
+	@echo "lce: installed; call it as $(BIN)/lce, or run 'source $(BIN)/activate' to have lce on PATH"
 
 venv: $(BIN)/lce
 
