@@ -1,0 +1,126 @@
+"""The critical-point stage on toy problems with known answers (lce_cli.analysis.critical).
+
+Toy: a path coordinate u0 = s and, per parity class i, a mode whose stiffness along the path is
+k_i - p_i u0 - q_i u0^2.  Class i is critical where that vanishes (a quadratic's root), while
+linearised buckling about s = 0 predicts k_i / p_i: with q_i > 0 the prediction is late, so the
+stage must find the earlier crossing by its verification step.
+"""
+
+import math
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from lce_cli.analysis.critical import PathStability, first_critical, locate_crossing
+from lce_cli.solver.continuation import load_control
+from lce_cli.solver.newton import newton
+from lce_cli.solver.stability import linear_buckling, lowest_eigenpairs
+
+
+class Path:
+    size = 1
+
+    def residual(self, state, s):
+        return np.array([state[0] - s])
+
+    def tangent(self, state, s):
+        return sp.csr_matrix([[1.0]])
+
+    def load_derivative(self, state, s):
+        return np.array([-1.0])
+
+    def mass(self):
+        return sp.csr_matrix([[1.0]])
+
+    def initial_state(self):
+        return np.zeros(1)
+
+
+class ClassView(Path):
+    """The path's problem with class i's stability pencil (two dofs: a stiffer partner mode
+    keeps the eigenproblem non-trivial)."""
+
+    def __init__(self, k, p, q):
+        self.k, self.p, self.q = k, p, q
+
+    def stability_tangent(self, state, s):
+        u0 = state[0]
+        return sp.csr_matrix(np.diag([self.k - self.p * u0 - self.q * u0**2, 10.0 + u0]))
+
+    def stability_mass(self):
+        return sp.identity(2, format="csr")
+
+
+def root(k, p, q):
+    if q == 0:
+        return k / p if p > 0 else math.inf
+    disc = p * p + 4 * q * k
+    return (-p + math.sqrt(disc)) / (2 * q)
+
+
+def _stage(classes):
+    path = Path()
+    views = {label: ClassView(*kpq) for label, kpq in classes.items()}
+
+    def solve(state, s_from, s_to):
+        return load_control(path, state, s_from, s_to, initial_step=s_to - s_from or 1.0, min_step=1e-6,
+                            keep_states=False).final_state
+
+    def lowest(K, M, shift):
+        values, vectors = lowest_eigenpairs(K, M, 1, shift)
+        return float(values[0]), vectors[:, 0]
+
+    return PathStability(path, views, solve, lambda x, s: newton(path, x, s).state, lowest,
+                         lambda view, x, s: linear_buckling(view, x, s).load_parameter)
+
+
+def test_first_crossing_over_classes_with_a_late_linear_prediction():
+    classes = {"a": (1.0, 1.0, 0.0), "b": (2.0, 1.0, 1.5), "tension": (1.0, -1.0, 0.0)}
+    result = first_critical(_stage(classes), s_max=3.0, tolerance=1e-10)
+    expected = min(root(*kpq) for kpq in classes.values())  # b: 0.8685
+    assert result.label == "b"
+    assert result.load_parameter == pytest.approx(expected, abs=1e-8)
+    assert result.classes["a"].eigenvalue_at_critical > 0
+    assert result.classes["tension"].predicted == math.inf
+    assert result.classes["b"].predicted == pytest.approx(2.0, rel=1e-6)  # linear: k/p
+
+
+def test_prediction_in_range_is_refined_by_the_secant():
+    classes = {"a": (1.0, 1.0, 0.2), "b": (3.0, 1.0, 0.0)}
+    stage = _stage(classes)
+    result = first_critical(stage, s_max=3.0, tolerance=1e-10)
+    assert result.label == "a"
+    assert result.load_parameter == pytest.approx(root(1.0, 1.0, 0.2), abs=1e-8)
+
+
+def test_no_instability_is_an_answer():
+    classes = {"a": (1.0, 1.0, 0.0), "tension": (1.0, -1.0, 0.0)}
+    result = first_critical(_stage(classes), s_max=0.5, tolerance=1e-10)
+    assert not result.found and result.label is None
+    assert result.classes["a"].eigenvalue_at_critical == pytest.approx(0.5, rel=1e-8)
+
+
+def test_rigid_mode_at_reference_is_an_error():
+    from lce_cli.solver.errors import SolverError
+
+    with pytest.raises(SolverError, match="rigid-body mode"):
+        first_critical(_stage({"free": (0.0, 1.0, 0.0)}), s_max=1.0, tolerance=1e-8)
+
+
+@pytest.mark.parametrize("function, bracket, expected", [
+    (lambda s: s**3 - 2.0, (0.0, 3.0), 2.0 ** (1 / 3)),
+    (lambda s: math.exp(s) - 5.0, (0.0, 4.0), math.log(5.0)),
+    (lambda s: math.tanh(20 * (s - 0.3)), (0.0, 1.0), 0.3),
+])
+def test_locate_crossing_scalar(function, bracket, expected):
+    calls = []
+
+    def evaluate(s, start):
+        calls.append(s)
+        return function(s), s
+
+    a, b = bracket
+    s, f, _ = locate_crossing(evaluate, (a, function(a), a), (b, function(b), b), 1e-12)
+    assert s == pytest.approx(expected, abs=1e-9)
+    assert len(calls) < 40
