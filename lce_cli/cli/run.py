@@ -51,6 +51,11 @@ def quantities_table(summary: Mapping[str, Any]) -> list[str]:
     return lines
 
 
+def print_warning(message: str) -> None:
+    """A warning of the run as one ``lce: warning: ...`` line on stderr (no source line)."""
+    click.echo(f"lce: warning: {message}", err=True)
+
+
 @click.command("run", short_help="Solve a case and write its results.")
 @click.argument("case_path", metavar="CASE")
 @click.option(
@@ -76,7 +81,8 @@ def run_command(case_path: str, out: str | None, overrides: tuple[str, ...], qui
 
     solver_error = solver_error_class()
     try:
-        summary = run_case(case_path, out=out_dir, overrides=override_list, quiet=quiet)
+        summary = run_case(case_path, out=out_dir, overrides=override_list, quiet=quiet,
+                           on_warning=print_warning)
     except CaseError as error:
         raise UserError(str(error)) from None
     except NotImplementedError as error:  # a scene or option not built yet: say so, no traceback

@@ -16,6 +16,12 @@ truncated file. The layout is the contract other tools rely on (``docs/internals
     /modes/<i>/<field>    buckling / stability modes; the group's attrs hold e.g. the eigenvalue
     /tables/<name>        extra arrays (contact pressure along the wall, ...)
 
+Every dataset carries a ``units`` attribute: SI, temperatures in ``degC``, ``1`` for
+dimensionless numbers (a table gives one unit per column, space separated, in the order of its
+``columns`` attribute). Path units come from :data:`PATH_UNITS` and the patterns of
+:func:`path_unit` when the dataset is created, and from the scene's summary ``units`` map
+(:meth:`ResultsWriter.set_units`) at the end of the run.
+
 Cells must be in VTK/XDMF node order (what meshio uses), so that ``results.xdmf`` can point
 at ``/mesh/cells`` directly.
 
@@ -35,6 +41,69 @@ from lce_cli.results._jsonable import dumps
 
 RESULTS_FILE = "results.h5"
 FORMAT_VERSION = 1
+
+UNKNOWN_UNIT = "unknown"
+# mesh fields of steps/<k>/ and modes/<i>/ (mode shapes are normalised: see the mode's attrs)
+FIELD_UNITS = {"displacement": "m", "pressure": "Pa", "stress": "Pa", "von_mises": "Pa"}
+# path/<name> of the scenes that are not (or not only) summary quantities
+PATH_UNITS = {
+    "temperature": "degC", "load_parameter": "1",
+    # cuboid
+    "stretch_x": "1", "stretch_y": "1", "stretch_z": "1", "max_stress": "Pa",
+    "stretch_error": "1",
+    # microvalve
+    "midspan_deflection": "m", "midspan_deflection_free": "m",
+    "midspan_deflection_elastica": "m", "clearance": "m", "contact_force": "N",
+    "contact_length": "m", "max_contact_pressure": "Pa", "max_penetration": "m",
+    "max_penetration_at_penalty_points": "m", "max_von_mises": "Pa", "min_axial_stress": "Pa",
+    # wrinkling
+    "amplitude": "m", "amplitude_eq3": "m", "film_strain": "1",
+    # bilayer
+    "height": "m", "energy": "J", "surface_roughness": "1", "eigen_strain_parallel": "1",
+    "eigen_strain_perpendicular": "1", "film_strain_min": "1", "film_strain_max": "1",
+    "shape_code": "1", "perpendicular_fraction": "1", "perpendicular_fraction_overall": "1",
+    "eigenvalue_ratio": "1", "lowest_eigenvalue": "Pa/m^2", "unstable_directions": "1",
+}
+# table columns (the ``columns`` attribute of tables/<name>)
+COLUMN_UNITS = {
+    "X": "m", "Y": "m", "Z": "m", "[Z]": "m", "pressure": "Pa", "width": "m", "ratio": "1",
+    "wavelength": "m", "load_parameter": "1", "temperature": "degC",
+    "midspan_deflection": "m",
+}
+# one-column tables named by path
+TABLE_UNITS = {"free_path/temperature": "degC", "free_path/midspan_deflection": "m"}
+_SUFFIXES = ("_SS", "_AS", "_SA", "_AA")
+
+
+def path_unit(name: str, dimension: int = 3) -> str:
+    """The unit of ``path/<name>`` (or of a table column) when the scene does not give one.
+
+    Symmetry-class suffixes (``_SS``, ``_AS``, ...) and report-temperature suffixes (``_70``)
+    are stripped; curvatures are 1/m, strains and ratios 1, ``T_*`` degC, eigenvalues of
+    K v = mu M v Pa/m^2 (N/m over m^3). ``contact_force`` is N in 3D, N/m in 2D.
+    """
+    base = name
+    for suffix in _SUFFIXES:
+        if base.endswith(suffix):
+            base = base[: -len(suffix)]
+    head, _, tail = base.rpartition("_")
+    if head and tail.isdigit():
+        base = head
+    if base == "contact_force" and dimension == 2:
+        return "N/m"
+    if base in PATH_UNITS:
+        return PATH_UNITS[base]
+    if base in COLUMN_UNITS:
+        return COLUMN_UNITS[base]
+    if base.startswith("curvature_"):
+        return "1/m"
+    if base.startswith("T_"):
+        return "degC"
+    if base == "mu" or base.startswith(("mu_", "lowest_eigenvalue")):
+        return "Pa/m^2" if "ratio" not in base else "1"
+    if "strain" in base or "ratio" in base or "fraction" in base or "stretch" in base:
+        return "1"
+    return UNKNOWN_UNIT
 
 
 def _scene_name(case: Mapping[str, Any]) -> str:
@@ -105,16 +174,19 @@ class ResultsWriter:
         self._file.attrs["lce_version"] = __version__
         self._file.attrs["format"] = FORMAT_VERSION
         mesh = self._file.create_group("mesh")
-        mesh.create_dataset("points", data=points)
-        mesh.create_dataset("cells", data=cells.astype(np.int64))
+        mesh.create_dataset("points", data=points).attrs["units"] = "m"
+        mesh.create_dataset("cells", data=cells.astype(np.int64)).attrs["units"] = "1"
         mesh["cells"].attrs["cell_type"] = cell_type
+        self.dimension = points.shape[1]
         self._path = self._file.create_group("path")
         self._steps = self._file.create_group("steps")
         self._modes = self._file.create_group("modes")
         self._step_index = self._file.create_dataset(
             "step_index", shape=(0,), maxshape=(None,), dtype=np.int64, chunks=(256,)
         )
+        self._step_index.attrs["units"] = "1"
         self._n_steps = 0
+        self._units: dict[str, str] = {}
         self._file.flush()
 
     # -- context manager -------------------------------------------------------------------
@@ -186,6 +258,7 @@ class ResultsWriter:
                     )
                 dataset = group.create_dataset(name, data=data)
                 dataset.attrs["kind"] = kind
+                dataset.attrs["units"] = FIELD_UNITS.get(name, UNKNOWN_UNIT)
 
         index = self._n_steps
         for name in values:
@@ -193,7 +266,7 @@ class ResultsWriter:
                 self._path.create_dataset(
                     name, shape=(index,), maxshape=(None,), dtype=float, chunks=(256,),
                     fillvalue=np.nan,
-                )
+                ).attrs["units"] = self._units.get(name) or path_unit(name, self.dimension)
         for name, dataset in self._path.items():
             dataset.resize((index + 1,))
             dataset[index] = values.get(name, np.nan)
@@ -226,6 +299,8 @@ class ResultsWriter:
             data = np.asarray(data)
             dataset = group.create_dataset(field, data=data)
             dataset.attrs["kind"] = self._kind_of(data)
+            # a mode is a shape: normalised as its group's ``normalisation`` attribute says
+            dataset.attrs["units"] = "1"
         self._file.flush()
 
     def write_array(
@@ -252,7 +327,32 @@ class ResultsWriter:
         dataset = self._file.create_dataset(full, data=np.asarray(values))
         for attr, value in (attrs or {}).items():
             dataset.attrs[str(attr)] = _attr_value(value)
+        if "units" not in dataset.attrs:
+            dataset.attrs["units"] = self._table_units(key, dataset.attrs.get("columns"),
+                                                       dataset.shape)
         self._file.flush()
+
+    def set_units(self, units: Mapping[str, str]) -> None:
+        """Give ``path/<name>`` the units of a summary ``units`` map (the scene's own word
+        wins over the patterns of :func:`path_unit`); later path datasets get them too."""
+        self._units.update({str(name): str(unit) for name, unit in units.items()})
+        for name, dataset in self._path.items():
+            if name in self._units:
+                dataset.attrs["units"] = self._units[name]
+        self._file.flush()
+
+    def _table_units(self, key: str, columns: Any, shape: tuple[int, ...]) -> str:
+        if key in TABLE_UNITS:
+            return TABLE_UNITS[key]
+        if isinstance(columns, bytes):
+            columns = columns.decode()
+        if not isinstance(columns, str) or not columns.split():
+            return UNKNOWN_UNIT
+        names = columns.split()
+        if len(shape) == 2 and len(names) == shape[1] + 1:  # an optional "[Z]" not present
+            names = [name for name in names if not name.startswith("[")]
+        return " ".join(self._units.get(name) or path_unit(name.strip("[]"), self.dimension)
+                        for name in names)
 
     def flush(self) -> None:
         """Push everything written so far to disk."""
