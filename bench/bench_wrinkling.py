@@ -21,7 +21,7 @@ import time
 
 from lce_cli.config import load_case
 from lce_cli.scenes import wrinkling as W
-from lce_cli.scenes import wrinkling_theory as th
+from lce_cli.theory import wrinkling_theory as th
 
 
 def geometry(overrides=()):

@@ -1,4 +1,4 @@
-"""The bilayer FE strip (wide-plate interior, lce_cli.scenes.bilayer_strip) against the
+"""The bilayer FE strip (wide-plate interior, lce_cli.theory.bilayer_strip) against the
 finite-strain cylinder route, with and without the film-bending regularisation.
 
     python bench/bilayer_strip.py                  # cases/bilayer.yaml, 4 mm strips
@@ -18,7 +18,7 @@ import argparse
 import time
 
 from lce_cli.config import load_case
-from lce_cli.scenes import bilayer_strip as S
+from lce_cli.theory import bilayer_strip as S
 
 TEMPERATURES = (35.0, 70.0, 80.0)
 

@@ -18,7 +18,7 @@ Registered with ``def _save(figure, target: Path) -> Path:
   against the analytic eps(lambda) of the bonded-plate route;
 * ``buckling_mode.png``: the critical mode on the cell.
 
-The analytic curves come from :mod:`lce_cli.scenes.wrinkling_theory`, evaluated from the case
+The analytic curves come from :mod:`lce_cli.theory.wrinkling_theory`, evaluated from the case
 stored in results.h5.  The profiles use the perfect cell's vertices (the mesh in OUT); the
 analysis ran on the mesh with the A0 = 2.5e-3 h imperfection, which is below the line width.
 """
@@ -34,7 +34,7 @@ import numpy as np
 from lce_cli.post.plots import _figure, plotter
 from lce_cli.post.plots import _save as _save_figure
 from lce_cli.results.reader import Results, read_results
-from lce_cli.scenes import wrinkling_theory as theory
+from lce_cli.theory import wrinkling_theory as theory
 
 UM = 1e6  # m -> um
 NM = 1e9

@@ -7,7 +7,7 @@ Model
   eigen-stretch of eq. 1 (director x, T_ref = 30 degC).  Heating contracts it along x and
   stretches it along y; the film, which carries ~37x the plate's membrane stiffness, resists
   both, so the plate bends: convex toward the film along the director, concave across it (a
-  saddle; lamination theory in :mod:`lce_cli.scenes.bilayer_theory`).
+  saddle; lamination theory in :mod:`lce_cli.theory.bilayer_theory`).
 * Film (``film.model``): ``membrane`` (default): a Saint-Venant-Kirchhoff membrane on the top
   face (:mod:`lce_cli.forms.membrane`): the film's bending stiffness is ~1e-4 of the plate's,
   its membrane stiffness is not; ``film.bending`` x D_f (default 100) adds a regularising
@@ -75,7 +75,6 @@ from skfem import MeshHex
 from lce_cli.forms.membrane import GridBending, MembraneFilm, plate_bending_modulus
 from lce_cli.forms.mixed import MixedAssembler
 from lce_cli.model import Constraints, FEProblem, Region
-from lce_cli.scenes import bilayer_theory as theory
 from lce_cli.scenes.base import (
     Scene,
     SceneResult,
@@ -87,6 +86,7 @@ from lce_cli.scenes.base import (
     thermal_load,
 )
 from lce_cli.scenes.bilayer_stability import EigenTracker, stability_summary
+from lce_cli.theory import bilayer_theory as theory
 
 SHAPES = {0: "flat", 1: "saddle", 2: "cylinder", 3: "cylinder"}
 SHAPE_AXES = {0: None, 1: None, 2: "director", 3: "across"}

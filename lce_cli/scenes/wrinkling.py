@@ -54,7 +54,6 @@ from skfem import MeshQuad
 
 from lce_cli.forms.mixed import MixedAssembler
 from lce_cli.model import Constraints, FEProblem, Region
-from lce_cli.scenes import wrinkling_theory as theory
 from lce_cli.scenes.base import (
     Scene,
     SceneResult,
@@ -65,6 +64,7 @@ from lce_cli.scenes.base import (
     shear_modulus,
     thermal_load,
 )
+from lce_cli.theory import wrinkling_theory as theory
 
 # ----------------------------------------------------------------------------- mesh
 # refinement 1 (chosen on the convergence study in bench/bench_wrinkling.py)

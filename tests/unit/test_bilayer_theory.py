@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from lce_cli.material.thermo import ThermalLoad
-from lce_cli.scenes import bilayer_theory as th
+from lce_cli.theory import bilayer_theory as th
 
 T_S, H, E_S, E_F, NU_F = 0.36e-3, 986e-9, 0.24e6, 3.25e9, 0.32
 

@@ -1,4 +1,4 @@
-"""Unit tests of the analytic wrinkling routes (lce_cli.scenes.wrinkling_theory).
+"""Unit tests of the analytic wrinkling routes (lce_cli.theory.wrinkling_theory).
 
 Expected values are computed here from the formulas, independently of the module: the finite-
 depth route is checked against a direct 4x4 solve of the stream-function solution
@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from lce_cli.scenes import wrinkling_theory as th
+from lce_cli.theory import wrinkling_theory as th
 
 E_F, NU_F, E_S, NU_S = 3.25e9, 0.32, 0.24e6, 0.5
 

@@ -9,8 +9,8 @@ import pytest
 from lce_cli.config import load_case
 from lce_cli.material.thermo import ThermalLoad
 from lce_cli.scenes import bilayer as B
-from lce_cli.scenes import bilayer_theory as th
 from lce_cli.solver.continuation import load_control
+from lce_cli.theory import bilayer_theory as th
 
 SMALL = ["geometry.length=1.5mm", "geometry.width=1.5mm", "temperature.final=35",
          "film.bending=0"]

@@ -1,5 +1,5 @@
 """The 3D bilayer FE at 35-80 degC against the finite-strain route, on the states the FE can
-reach exactly: the cylinders of a wide plate's interior (lce_cli.scenes.bilayer_strip).
+reach exactly: the cylinders of a wide plate's interior (lce_cli.theory.bilayer_strip).
 
 The FE is the bilayer scene's (membrane film + film.bending 100 x D_f, 0.125 mm elements, 2 Q2
 layers, analysis.rtol 1e-5) on a 4 mm strip one element wide along its straight axis.  The
@@ -15,8 +15,8 @@ from lce_cli.config import load_case
 from lce_cli.forms.membrane import plate_bending_modulus
 from lce_cli.material.thermo import ThermalLoad
 from lce_cli.scenes import bilayer as B
-from lce_cli.scenes import bilayer_strip as S
-from lce_cli.scenes import bilayer_theory as th
+from lce_cli.theory import bilayer_strip as S
+from lce_cli.theory import bilayer_theory as th
 
 T_S, H, E_S, E_F, NU_F = 0.36e-3, 986e-9, 0.24e6, 3.25e9, 0.32
 TEMPERATURES = (35.0, 70.0, 80.0)

@@ -12,7 +12,7 @@ import pytest
 
 from lce_cli.config import load_case
 from lce_cli.scenes import wrinkling as W
-from lce_cli.scenes import wrinkling_theory as th
+from lce_cli.theory import wrinkling_theory as th
 
 
 def ebar(E, nu):

@@ -6,7 +6,7 @@ finite-strain route only while its mid-plane need not stretch; at 80 degC the na
 smaller plate is no longer plate-like (t = 0.36 mm).  The homogeneous states the FE *can*
 reach exactly are the cylinders of a wide plate's interior: curved along one axis, straight
 along the other with a free, uniform stretch along it and zero net force (generalised plane
-strain; :mod:`lce_cli.scenes.bilayer_theory`, "Cylinders", derives why, and gives the route).
+strain; :mod:`lce_cli.theory.bilayer_theory`, "Cylinders", derives why, and gives the route).
 
 Model (:class:`StripPlate`, :func:`strip_plate`).  A :class:`lce_cli.scenes.bilayer.Plate` (same
 LCE, film model, ``film.bending``, thickness layers, element size) on a quarter strip:
@@ -68,8 +68,8 @@ import numpy as np
 from lce_cli.forms.membrane import GridBending, QuadraticTerm, plate_bending_modulus
 from lce_cli.model import Constraints, FEProblem
 from lce_cli.scenes import bilayer as B
-from lce_cli.scenes import bilayer_theory as theory
 from lce_cli.scenes.base import newton_options, shear_modulus
+from lce_cli.theory import bilayer_theory as theory
 
 AXES = {"parallel": (0, 1), "perpendicular": (1, 0)}  # (curved, straight) coordinate axes
 

@@ -81,7 +81,7 @@ point of W over (a_x, a_y, k_curved) at k_straight = 0 (``solve(fixed_curvature=
 components), chi_curved from M_curved = 0, chi_straight = 0
 (:func:`cylinder_curvature_small_strain`).  The FE counterpart is a strip one element wide
 along the straight axis whose two faces normal to it are kept plane and parallel (a symmetry
-plane and a free sliding one): :mod:`lce_cli.scenes.bilayer_strip`.
+plane and a free sliding one): :mod:`lce_cli.theory.bilayer_strip`.
 
 Along the director the cylinder's curvature is ~3/4 of the free plate's k_par (588 against
 797 /m at 80 degC: the transverse eigen-strain, no longer free to curl the plate across, loads
