@@ -11,8 +11,41 @@ from pathlib import Path
 
 import numpy as np
 
-from lce_cli.post.plots import _figure, _save, plotter
+from lce_cli.post import plots
+from lce_cli.post.plots import _figure, case_name, footer, plotter, temperature_span
 from lce_cli.results.reader import Results, read_results
+
+W_LABEL = "out-of-plane displacement w from the centre (mm)"
+
+
+def _save(figure, target):
+    return plots._save(figure, target)
+
+
+def shape_name(code) -> str:
+    """``saddle``, ``cylinder along the director``, ... for a ``shape_code``."""
+    from lce_cli.scenes.bilayer import SHAPE_AXES, SHAPES
+
+    try:
+        code = int(code)
+    except (TypeError, ValueError):
+        return "shape unknown"
+    if code not in SHAPES:
+        return "shape unknown"
+    axis = SHAPE_AXES.get(code)
+    return SHAPES[code] + {None: "", "director": " along the director",
+                           "across": " across the director"}.get(axis, f" ({axis})")
+
+
+def _plate_size(results: Results) -> str:
+    geometry = results.case.get("geometry") or {}
+    summary = results.summary or {}
+    length = summary.get("length", geometry.get("length"))
+    width = summary.get("width", geometry.get("width"))
+    try:
+        return f"{float(length) * 1e3:g} × {float(width) * 1e3:g} mm plate"
+    except (TypeError, ValueError):
+        return "plate"
 
 
 def full_plate_surface(points: np.ndarray, displacement: np.ndarray, top: float):
@@ -35,12 +68,17 @@ def full_plate_surface(points: np.ndarray, displacement: np.ndarray, top: float)
     return grid[..., 0], grid[..., 1], grid[..., 2], w
 
 
-def _plate_axes(figure, position, X, Y, Z, W, title):
+def _plate_axes(figure, position, X, Y, Z, W, title, norm=None):
+    """A 3D axes with the plate surface coloured by w (in mm) through ``norm`` (shared by the
+    figure's colour bar; default: this plate's range)."""
     from matplotlib import cm
+    from matplotlib.colors import Normalize
 
     ax = figure.add_subplot(*position, projection="3d")
-    span = float(np.ptp(W)) or 1.0
-    colours = cm.viridis((W - W.min()) / span)
+    if norm is None:
+        low, high = float(W.min()) * 1e3, float(W.max()) * 1e3
+        norm = Normalize(low, high if high > low else low + 1e-9)
+    colours = cm.viridis(norm(W * 1e3))
     ax.plot_surface(X * 1e3, Y * 1e3, Z * 1e3, facecolors=colours, linewidth=0,
                     antialiased=True, shade=False)
     ax.set_title(title, fontsize=8)
@@ -56,13 +94,34 @@ def _plate_axes(figure, position, X, Y, Z, W, title):
     return ax
 
 
+def _report_steps(results: Results) -> list[tuple[int, int, float]]:
+    """(position in the path, step, temperature) of the steps nearest the report temperatures
+    (``study.report_temperatures``, else the middle and the last step)."""
+    T = np.asarray(results.path["temperature"], dtype=float)
+    steps = [int(k) for k in results.step_index]
+    with_fields = set(int(k) for k in results.steps)
+    wanted = (results.case.get("study") or {}).get("report_temperatures") or []
+    chosen: list[int] = []
+    for target in wanted:
+        candidates = [i for i, k in enumerate(steps) if k in with_fields]
+        if candidates:
+            best = min(candidates, key=lambda i: abs(T[i] - float(target)))
+            if best not in chosen:
+                chosen.append(best)
+    if not chosen:
+        candidates = [i for i, k in enumerate(steps) if k in with_fields]
+        chosen = sorted({candidates[len(candidates) // 2], candidates[-1]}) if candidates else []
+    return [(i, steps[i], float(T[i])) for i in sorted(chosen)]
+
+
 @plotter("bilayer")
 def bilayer(results: Results, out_dir: Path) -> list[Path]:
     out_dir = Path(out_dir)
     files = []
     path = results.path
     T = np.asarray(path["temperature"])
-    figure = _figure(figsize=(6.4, 4.2))
+    size = _plate_size(results)
+    figure = _figure(figsize=(6.8, 4.8), layout="constrained")
     ax = figure.add_subplot(1, 1, 1)
     for name, style, label in (("curvature_parallel", "C0-", "κ∥ centre"),
                                ("curvature_parallel_mean", "C0--", "κ∥ mean"),
@@ -77,23 +136,46 @@ def bilayer(results: Results, out_dir: Path) -> list[Path]:
             ax.plot(T, np.asarray(path[name]) * 1e-3, style, label=label)
     ax.set_xlabel("temperature (°C)")
     ax.set_ylabel("curvature (1/mm), + convex toward the film")
+    shapes = ""
+    if "shape_code" in path:
+        shapes = "; " + ", ".join(f"{shape_name(path['shape_code'][i])} at {t:.0f} °C"
+                                  for i, _k, t in _report_steps(results))
+    ax.set_title(f"Bilayer ({case_name(results)}, {size}): curvatures vs temperature, "
+                 f"{temperature_span(results)}\n{shapes.lstrip('; ')}", fontsize=9)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
+    footer(figure, results)
     files.append(_save(figure, out_dir / "curvature_vs_temperature.png"))
 
-    steps = sorted(int(k) for k in results.steps) if results.steps else []
-    if steps:
-        case = results.case
-        top = float(case["geometry"]["thickness"])
-        picks = sorted({steps[len(steps) // 2], steps[-1]})
-        figure = _figure(figsize=(4.0 * len(picks), 3.8))
-        for i, k in enumerate(picks):
-            u = results.step_fields(k)["displacement"]
-            X, Y, Z, W = full_plate_surface(results.points, np.asarray(u), top)
-            _plate_axes(figure, (1, len(picks), i + 1), X, Y, Z, W,
-                        f"T = {T[min(k, T.size - 1)]:.1f} °C, colour: w")
+    picks = _report_steps(results) if results.steps else []
+    if picks:
+        from matplotlib.cm import ScalarMappable
+        from matplotlib.colors import Normalize
+
+        top = float(results.case["geometry"]["thickness"])
+        surfaces = [full_plate_surface(results.points,
+                                       np.asarray(results.step_fields(k)["displacement"]), top)
+                    for _i, k, _t in picks]
+        low = min(float(W.min()) for *_xyz, W in surfaces) * 1e3
+        high = max(float(W.max()) for *_xyz, W in surfaces) * 1e3
+        norm = Normalize(low, high if high > low else low + 1e-9)
+        figure = _figure(figsize=(4.3 * len(picks) + 1.0, 4.4), layout="constrained")
+        axes = []
+        for n, ((i, k, t), (X, Y, Z, W)) in enumerate(zip(picks, surfaces, strict=True)):
+            title = f"T = {t:.1f} °C (step {k})"
+            if "shape_code" in path:
+                title += f": {shape_name(path['shape_code'][i])}"
+            if "curvature_parallel_mean" in path and "curvature_perpendicular_mean" in path:
+                title += (f"\nmean κ∥ {path['curvature_parallel_mean'][i] * 1e-3:.3g}, "
+                          f"κ⊥ {path['curvature_perpendicular_mean'][i] * 1e-3:.3g} 1/mm")
+            axes.append(_plate_axes(figure, (1, len(picks), n + 1), X, Y, Z, W, title, norm))
+        figure.colorbar(ScalarMappable(norm=norm, cmap="viridis"), ax=axes, shrink=0.7,
+                        label=W_LABEL)
+        figure.suptitle(f"Bilayer ({case_name(results)}, {size}): deformed plate, true scale, "
+                        "film on top, director along x", fontsize=10)
+        footer(figure, results)
         files.append(_save(figure, out_dir / "deformed_plate.png"))
-    made = stability_vs_temperature(path, out_dir)
+    made = stability_vs_temperature(path, out_dir, results)
     if made is not None:
         files.append(made)
     return files
@@ -103,33 +185,54 @@ CLASS_LABELS = {"SS": "SS (path: saddle/cylinder)", "AS": "AS", "SA": "SA",
                 "AA": "AA (twist)"}
 
 
-def stability_vs_temperature(path, out_dir: Path) -> Path | None:
+def stability_vs_temperature(path, out_dir: Path, results: Results | None = None
+                             ) -> Path | None:
     """The evidence for smooth vs bifurcation: each symmetry class's lowest eigenvalue over its
-    30 degC value (Lanczos) and its number of unstable directions (inertia) along the path."""
+    30 degC value (Lanczos) and its number of unstable directions (inertia) along the path.
+
+    The counts are integers and drawn as such: classes with the same count overlap, told
+    apart by line width and style (widest first), and the y ticks are whole numbers."""
+    from matplotlib.ticker import MaxNLocator
+
     classes = [c for c in CLASS_LABELS if f"eigenvalue_ratio_{c}" in path]
     if not classes:
         return None
     T = np.asarray(path["temperature"])
-    figure = _figure(figsize=(6.4, 5.2))
+    figure = _figure(figsize=(6.6, 5.8), layout="constrained")
     top, bottom = figure.add_subplot(2, 1, 1), figure.add_subplot(2, 1, 2, sharex=None)
+    styles = ["-", "--", "-.", ":"]
+    highest = 0
     for i, name in enumerate(classes):
         ratio = np.asarray(path[f"eigenvalue_ratio_{name}"], dtype=float)
         keep = np.isfinite(ratio)
         top.plot(T[keep], ratio[keep], f"C{i}-o", ms=3, label=CLASS_LABELS[name])
         key = f"unstable_directions_{name}"
         if key in path:
-            bottom.step(T, np.asarray(path[key], dtype=float) + 0.04 * i, f"C{i}-",
-                        where="post", label=CLASS_LABELS[name])
+            counts = np.asarray(path[key], dtype=float)
+            finite = np.isfinite(counts)
+            highest = max(highest, int(np.nanmax(counts)) if finite.any() else 0)
+            bottom.step(T[finite], np.rint(counts[finite]), f"C{i}", ls=styles[i % 4],
+                        lw=1.2 + 1.4 * (len(classes) - 1 - i), where="post",
+                        label=CLASS_LABELS[name])
     top.axhline(0.0, color="k", lw=0.6)
-    top.set_ylabel("lowest μ / μ at 30 °C (Lanczos)", fontsize=8)
-    top.set_title("Stability along the heating path (a crossing of 0 = bifurcation)",
+    top.set_xlabel("temperature (°C)")
+    top.set_ylabel("lowest μ / μ at 30 °C (Lanczos) (–)", fontsize=8)
+    top.set_title("lowest eigenvalue of each symmetry class (a crossing of 0 = bifurcation)",
                   fontsize=9)
     top.legend(fontsize=7)
     top.grid(alpha=0.3)
     bottom.set_xlabel("temperature (°C)")
-    bottom.set_ylabel("unstable directions\n(inertia)", fontsize=8)
-    bottom.set_ylim(-0.3, max(1.5, bottom.get_ylim()[1]))
+    bottom.set_ylabel("unstable directions\n(inertia count)", fontsize=8)
+    bottom.set_title("number of negative eigenvalues per class (whole numbers)", fontsize=9)
+    bottom.yaxis.set_major_locator(MaxNLocator(integer=True))
+    bottom.set_ylim(-0.5, max(1.5, highest + 0.5))
+    bottom.legend(fontsize=7)
     bottom.grid(alpha=0.3)
+    what = f"Bilayer ({case_name(results)})" if results is not None else "Bilayer"
+    span = f", {temperature_span(results)}" if results is not None else ""
+    figure.suptitle(f"{what}: stability along the heating path{span}", fontsize=10)
+    if results is not None:
+        footer(figure, results)
     return _save(figure, out_dir / "stability_vs_temperature.png")
 
 
@@ -178,17 +281,28 @@ def transition_size(records: list[dict], temperature: float, aspect_ratio: float
 def _fig6_grid(records: list[dict], target: Path, temperatures, heading: str) -> Path:
     """Rows = temperatures, columns = records: each the deformed full plate coloured by w with
     its shape and mean curvatures (the layout of Fig. 6)."""
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
+
     from lce_cli.scenes.bilayer import SHAPES
 
     n = len(records)
-    figure = _figure(figsize=(2.3 * n + 0.4, 2.2 * len(temperatures) + 0.6))
+    figure = _figure(figsize=(2.3 * n + 1.4, 2.2 * len(temperatures) + 0.9))
+    surfaces = {}
     for row, T in enumerate(temperatures):
         for col, record in enumerate(records):
             k = _at_temperature(record, T)
             results = record["results"]
             top = float(results.case["geometry"]["thickness"])
             u = np.asarray(results.step_fields(results.steps[k])["displacement"])
-            X, Y, Z, W = full_plate_surface(record["points"], u, top)
+            surfaces[row, col] = (k, full_plate_surface(record["points"], u, top))
+    low = min(float(W.min()) for _k, (*_xyz, W) in surfaces.values()) * 1e3
+    high = max(float(W.max()) for _k, (*_xyz, W) in surfaces.values()) * 1e3
+    norm = Normalize(low, high if high > low else low + 1e-9)
+    axes = []
+    for row, _T in enumerate(temperatures):
+        for col, record in enumerate(records):
+            k, (X, Y, Z, W) = surfaces[row, col]
             p = record["path"]
             code = int(p["shape_code"][k])
             title = (f"L/W = {record['aspect_ratio']:g}: {record['length'] * 1e3:g}×"
@@ -196,11 +310,24 @@ def _fig6_grid(records: list[dict], target: Path, temperatures, heading: str) ->
                      f"{SHAPES[code]}  κ∥ {p['curvature_parallel_mean'][k] * 1e-3:.2f}, "
                      f"κ⊥ {p['curvature_perpendicular_mean'][k] * 1e-3:.2f} /mm")
             ax = _plate_axes(figure, (len(temperatures), n, row * n + col + 1), X, Y, Z, W,
-                             title)
-            ax.set_axis_off()
-    figure.suptitle(heading + "\ncolour: out-of-plane displacement w; film on top; "
-                    "director along x", fontsize=9)
+                             title, norm)
+            ax.set_axis_off()  # a picture of the shape; the sizes are in the titles
+            axes.append(ax)
+    figure.subplots_adjust(left=0.01, right=0.86, bottom=0.06, top=0.88)
+    bar = figure.add_axes((0.89, 0.2, 0.018, 0.6))
+    figure.colorbar(ScalarMappable(norm=norm, cmap="viridis"), cax=bar, label=W_LABEL)
+    figure.suptitle(heading + "\ncolour: out-of-plane displacement w (one scale for all); "
+                    "film on top; director along x", fontsize=9)
+    footer(figure, text=_sweep_footer(records))
     return _save(figure, target)
+
+
+def _sweep_footer(records: list[dict]) -> str:
+    """The footer of a sweep figure: the sweep's folder and the case its points ran."""
+    if not records:
+        return "sweep: no completed point"
+    folder = Path(records[0]["folder"]).parent
+    return f"sweep: {folder} · case: {plots.case_label(summary=records[0]['summary'])}"
 
 
 def shape_diagram(sweep_dir: str | Path, out: str | Path | None = None,
@@ -280,7 +407,10 @@ def phase_map(sweep_dir: str | Path, out: str | Path | None = None,
                      fontsize=8)
         ax.grid(alpha=0.3)
         if i == len(temperatures) - 1:
-            figure.colorbar(points, ax=ax, label="κ⊥ mean / natural")
+            figure.colorbar(points, ax=ax, label="κ⊥ mean / natural (–)")
+    figure.suptitle("Bilayer shape map over plate length and aspect ratio", fontsize=10)
+    figure.subplots_adjust(bottom=0.16, top=0.80)
+    footer(figure, text=_sweep_footer(records))
     target = Path(out) if out else Path(sweep_dir) / "phase_diagram.png"
     return _save(figure, target)
 
@@ -334,10 +464,13 @@ def curvature_vs_size(sweep_dir: str | Path, out: str | Path | None = None,
     ax.set_xticks(sorted({round(r["length"] * 1e3, 6) for r in records}))
     ax.set_xlabel("plate length along the director L (mm)")
     ax.set_ylabel("mean curvature over the interior (1/mm)")
-    ax.set_title("Curvatures vs plate size (convex toward the film > 0)", fontsize=9)
+    ax.set_title("Bilayer: mean curvatures vs plate size at "
+                 + " and ".join(f"{T:g} °C" for T in temperatures)
+                 + " (convex toward the film > 0)", fontsize=9)
     ax.legend(fontsize=6, loc="center left", bbox_to_anchor=(1.01, 0.5))
     ax.grid(alpha=0.3)
-    figure.subplots_adjust(left=0.08, right=0.70)
+    figure.subplots_adjust(left=0.08, right=0.70, bottom=0.14)
+    footer(figure, text=_sweep_footer(records))
     target = Path(out) if out else Path(sweep_dir) / "curvature_vs_size.png"
     return _save(figure, target)
 

@@ -212,9 +212,11 @@ def deflection_vs_temperature(results: Results, out_dir: Path) -> Path | None:
                 color="0.25", wrap=True)
     ax.set_xlabel("temperature T (°C)")
     ax.set_ylabel("mid-span deflection (mm)\n(mean u_y of the mid-span section)")
-    ax.set_title("Microvalve: mid-span deflection vs temperature (paper Fig. 2c)")
+    ax.set_title(f"Microvalve ({plots.case_name(results)}): mid-span deflection vs temperature,"
+                 f" {plots.temperature_span(results)} (paper Fig. 2c)", fontsize=10)
     ax.grid(alpha=0.3)
     ax.legend(fontsize=7.5, loc="center left")
+    plots.footer(figure, results)
     return plots._save(figure, out_dir / "deflection_vs_temperature.png")
 
 
@@ -271,9 +273,11 @@ def contact_pressure(results: Results, out_dir: Path) -> Path | None:
         step, table, attrs = candidates[index]
         D = _finite(attrs.get("contact_length")) or 0.0
         T = _curve_T(candidates[index], step_T)
-        x, pressure = _profile(table, length)  # x from mid-span (<= 0), mean over z in 3D
+        # x from mid-span (<= 0); in 3D the largest and the mean traction over z at each x
+        x, mean, pressure = _profile(table, length)
         x = np.concatenate([x, -x[::-1]])  # mirrored about mid-span
         pressure = np.concatenate([pressure, pressure[::-1]]) * KPA
+        mean = np.concatenate([mean, mean[::-1]]) * KPA
         top = max(top, float(pressure.max()))
         nonzero = np.flatnonzero(pressure > 0)
         # show each curve out to the first zero point beyond its contact
@@ -281,6 +285,9 @@ def contact_pressure(results: Results, out_dir: Path) -> Path | None:
         label = f"T = {T:.2f} °C" + (f", D = {D * MM:.3f} mm" if normalise else "")
         style = dict(color=colour, marker="o", ms=4, lw=0.9, label=label)
         right.plot(x * MM, pressure, **style)
+        if three_d and index == picks[-1]:
+            right.plot(x * MM, mean, color=colour, ls="--", lw=0.9,
+                       label=f"T = {T:.2f} °C, mean over the height")
         reach["right"] = max(reach["right"], abs(x[outer]) * MM)
         if normalise:
             left.plot(x / D, pressure, **style)
@@ -309,20 +316,31 @@ def contact_pressure(results: Results, out_dir: Path) -> Path | None:
         ax.grid(alpha=0.3)
     lines = ["markers: penalty traction at the wall's quadrature points",
              "(lines only join them; no data in between)"]
-    reported = _reported_pressure(results, candidates[picks[-1]][0])
-    if reported is not None:
-        lines += [f"path max_contact_pressure at T = {_curve_T(candidates[picks[-1]], step_T):.2f}"
-                  f" °C: {reported * KPA:.3g} kPa",
-                  "(the largest penalty-point traction on the face, before any averaging over z)"]
+    if three_d:
+        lines.append("dashed: the mean over the height at the last temperature drawn")
     if skipped:
         lines.append(f"{skipped} contact step(s) with D = 0 left out")
     right.text(0.02, 0.98, "\n".join(lines), transform=right.transAxes, ha="left", va="top",
                fontsize=7, color="0.25")
-    where = ("3D: mean over z of the quadrature points at each x" if three_d
+    where = ("3D: the largest traction over the height at each x" if three_d
              else "plane stress")
-    figure.suptitle(f"Microvalve contact pressure on the channel wall (paper Fig. 3e)\n"
-                    f"{where}; the half model mirrored about mid-span", fontsize=10)
+    figure.suptitle(f"Microvalve ({plots.case_name(results)}): contact pressure on the channel "
+                    f"wall (paper Fig. 3e)\n{where}; the half model mirrored about mid-span\n"
+                    + _agreement(results, top / KPA), fontsize=10)
+    plots.footer(figure, results)
     return plots._save(figure, out_dir / "contact_pressure.png")
+
+
+def _agreement(results: Results, drawn_max: float) -> str:
+    """The title's line that ties the drawn peak to summary.json's max_contact_pressure."""
+    reported = _finite(_quantities(results).get("max_contact_pressure"))
+    if reported is None:
+        return f"peak drawn {drawn_max * KPA:.3g} kPa (summary.json has no max_contact_pressure)"
+    if abs(drawn_max - reported) <= 1e-6 * max(abs(reported), 1e-300):
+        return (f"peak {drawn_max * KPA:.3g} kPa = summary.json max_contact_pressure "
+                "(at the final temperature)")
+    return (f"peak drawn {drawn_max * KPA:.3g} kPa; summary.json max_contact_pressure "
+            f"{reported * KPA:.3g} kPa is at a step not drawn")
 
 
 def _curve_T(entry: tuple[int, np.ndarray, dict[str, Any]], step_T: dict[int, float]) -> float:
@@ -330,8 +348,9 @@ def _curve_T(entry: tuple[int, np.ndarray, dict[str, Any]], step_T: dict[int, fl
     return step_T.get(entry[0], math.nan) if T is None else T
 
 
-def _profile(table: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray]:
-    """(x - L/2 sorted, pressure) with the points binned by x (mean over z in 3D).
+def _profile(table: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(x - L/2 sorted, mean pressure, largest pressure) with the points binned by x (over z
+    in 3D; in 2D each x holds one point and the two agree).
 
     Points are clustered along x with a tolerance of 1e-3 L: the reference coordinates are
     those of the imperfect mesh, so points of one quadrature row differ by round-off and by
@@ -343,15 +362,9 @@ def _profile(table: np.ndarray, length: float) -> tuple[np.ndarray, np.ndarray]:
     label = np.cumsum(starts) - 1
     counts = np.bincount(label)
     xs = np.bincount(label, weights=x) / counts
-    return xs, np.bincount(label, weights=pressure) / counts
-
-
-def _reported_pressure(results: Results, step: int) -> float | None:
-    values = results.path.get("max_contact_pressure")
-    where = np.flatnonzero(results.step_index == step)
-    if values is None or where.size == 0:
-        return None
-    return _finite(values[where[0]])
+    largest = np.full(counts.size, -np.inf)
+    np.maximum.at(largest, label, pressure)
+    return xs, np.bincount(label, weights=pressure) / counts, largest
 
 
 def _colours(n: int) -> list:
@@ -463,10 +476,12 @@ def deformed_shapes(results: Results, out_dir: Path) -> Path | None:
                         shrink=0.9)
     view = ("z = 0 face (outer surface of the half-height model), projected on x–y"
             if _is_3d(results) else "plane stress, x–y plane")
-    figure.suptitle("Microvalve deformed shapes, top view, displacements true scale "
+    figure.suptitle(f"Microvalve ({plots.case_name(results)}): deformed shapes at "
+                    f"{len(picks)} temperatures, top view, displacements true scale "
                     f"(paper Fig. 3a–d)\n{view}; model half x ≤ L/2 mirrored to the full length\n"
                     "cells drawn through their corner vertices (Q2 curvature not shown)",
                     fontsize=9.5)
+    plots.footer(figure, results)
     return plots._save(figure, out_dir / "deformed_shapes.png")
 
 
@@ -552,5 +567,7 @@ def buckling_mode(results: Results, out_dir: Path) -> Path | None:
     bottom.set_title("Centre-line shape of the mode", fontsize=9)
     bottom.grid(alpha=0.3)
     bottom.legend(fontsize=8, loc="upper left")
-    figure.suptitle("Microvalve: first (sideways) buckling mode", fontsize=11)
+    figure.suptitle(f"Microvalve ({plots.case_name(results)}): first (sideways) buckling "
+                    f"mode{where}", fontsize=11)
+    plots.footer(figure, results)
     return plots._save(figure, out_dir / "buckling_mode.png")

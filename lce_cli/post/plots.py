@@ -93,6 +93,67 @@ def _save(figure: Any, target: Path) -> Path:
     return target
 
 
+FOOTER_GID = "lce-footer"
+
+
+def case_label(results: Results | None = None, summary: Mapping[str, Any] | None = None) -> str:
+    """What made the run: ``cases/microvalve.yaml --set mesh.refinement=1`` (or the scene's
+    name when the case was given in Python)."""
+    summary = summary if summary is not None else ((results.summary if results else None) or {})
+    source = summary.get("case_file")
+    if source:
+        label = str(source)
+    else:
+        scene = summary.get("scene") or (results.scene if results is not None else "")
+        label = f"a '{scene}' case given in Python" if scene else "a case given in Python"
+    overrides = summary.get("overrides") or []
+    if isinstance(overrides, Mapping):
+        overrides = [f"{key}={value}" for key, value in overrides.items()]
+    return label + "".join(f" --set {item}" for item in overrides)
+
+
+def case_name(results: Results | None = None, summary: Mapping[str, Any] | None = None) -> str:
+    """The case file's name for a title (``microvalve.yaml``), or the scene's name."""
+    summary = summary if summary is not None else ((results.summary if results else None) or {})
+    source = summary.get("case_file")
+    if source:
+        return Path(str(source)).name
+    return str(summary.get("scene") or (results.scene if results is not None else "run"))
+
+
+def footer(figure: Any, results: Results | None = None, *, text: str | None = None) -> Any:
+    """The case (file and --set overrides) that made the figure, at the bottom left, and the
+    lce version at the bottom right: a PNG found later says where it came from."""
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+
+    from lce_cli import __version__
+
+    text = text if text is not None else f"case: {case_label(results)}"
+    engine = figure.get_layout_engine()
+    if isinstance(engine, ConstrainedLayoutEngine):  # keep the axes clear of the footer
+        engine.set(rect=(0.0, footer_fraction(figure), 1.0, 1.0 - footer_fraction(figure)))
+    version = (results.summary or {}).get("version") if results is not None else None
+    figure.text(0.995, 0.003, f"lce {version or __version__}", ha="right", va="bottom",
+                fontsize=6.5, color="0.4", gid=FOOTER_GID + "-version")
+    return figure.text(0.005, 0.003, text, ha="left", va="bottom", fontsize=6.5, color="0.4",
+                       gid=FOOTER_GID, wrap=True)
+
+
+def footer_fraction(figure: Any) -> float:
+    """The height of the footer line as a fraction of the figure's height."""
+    return min(0.2, 0.2 / float(figure.get_figheight()))
+
+
+def temperature_span(results: Results) -> str:
+    """``52.4–80.5 °C``: the temperatures the path covers."""
+    temperature = np.asarray(results.path.get("temperature", []), dtype=float)
+    temperature = temperature[np.isfinite(temperature)]
+    if not temperature.size:
+        return "no converged step"
+    low, high = float(temperature.min()), float(temperature.max())
+    return f"{low:.4g} °C" if high == low else f"{low:.4g}–{high:.4g} °C"
+
+
 def _unit(name: str, results: Results) -> str | None:
     units = (results.summary or {}).get("units") or {}
     unit = units.get(name, _DEFAULT_UNITS.get(name))
@@ -238,6 +299,9 @@ def cuboid(results: Results, out_dir: Path) -> list[Path]:
                            ms=4, mfc="none", color=colors[axis], label=f"λ{axis}")
 
     main.set_title("LCE thermoelastic curve (paper Fig. 1b)")
+    figure.suptitle(f"Free cuboid ({case_name(results)}): stretches vs temperature, "
+                    f"{temperature_span(results)}", fontsize=10)
+    footer(figure, results)
     if parameters is not None:
         n = ", ".join(f"{c:g}" for c in parameters["director"])
         main.text(0.01, 0.01,
@@ -298,5 +362,7 @@ def path_quantities(results: Results, out_dir: Path) -> list[Path]:
         ax.legend(fontsize=7, loc="best")
     for ax in axes[len(names):]:
         ax.set_visible(False)
-    figure.suptitle(f"scene '{results.scene}': quantities along the equilibrium path")
+    figure.suptitle(f"{case_name(results)} (scene '{results.scene}'): quantities along the "
+                    f"equilibrium path, {temperature_span(results)}")
+    footer(figure, results)
     return [_save(figure, out_dir / "path_quantities.png")]

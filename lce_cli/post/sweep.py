@@ -19,7 +19,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from lce_cli.post.plots import _UNIT_LABELS, _figure, _save
+from lce_cli.post import plots
+from lce_cli.post.plots import _UNIT_LABELS, _figure, footer
 
 
 def _number(value: Any) -> float | None:
@@ -127,7 +128,10 @@ def plot_sweep(out: str | Path, names: Sequence[str]) -> list[Path]:
         ax.grid(alpha=0.3)
         if others:
             ax.legend(fontsize=8, loc="best")
+        case = sweep.get("case")
+        footer(figure, text=f"sweep: {out}" + (f" · case: {case}" if case else "")
+               + "".join(f" --set {item}" for item in sweep.get("overrides") or []))
         safe = re.sub(r"[^A-Za-z0-9._+-]+", "-", name)
-        files.append(_save(figure, out / f"sweep_{safe}.png"))
+        files.append(plots._save(figure, out / f"sweep_{safe}.png"))
     return files
 

@@ -1,11 +1,6 @@
 """Wrinkling plots (paper Fig. 5a-c), drawn from a run's output directory.
 
-Registered with ``def _save(figure, target: Path) -> Path:
-    figure.tight_layout()
-    return _save_figure(figure, target)
-
-
-@plotter("wrinkling")``; each figure is drawn only when its data is in OUT:
+Registered with ``@plotter("wrinkling")``; each figure is drawn only when its data is in OUT:
 
 * ``critical_strain_vs_ratio.png`` (Fig. 5a): FE critical strain against H/h (this run and
   ``substrate.ratio_study``) with the finite-depth routes (no-slip, shear-free, bonded plate)
@@ -31,8 +26,8 @@ from pathlib import Path
 
 import numpy as np
 
-from lce_cli.post.plots import _figure, plotter
-from lce_cli.post.plots import _save as _save_figure
+from lce_cli.post import plots
+from lce_cli.post.plots import _figure, case_name, footer, plotter, temperature_span
 from lce_cli.results.reader import Results, read_results
 from lce_cli.theory import wrinkling_theory as theory
 
@@ -41,9 +36,18 @@ NM = 1e9
 MAX_PROFILES = 6
 
 
-def _save(figure, target: Path) -> Path:
-    figure.tight_layout()
-    return _save_figure(figure, target)
+def _save(figure, target: Path, results: Results | None = None, text: str | None = None
+          ) -> Path:
+    """Footer (the case), tight layout clear of it, then :func:`plots._save`."""
+    footer(figure, results, text=text)
+    figure.tight_layout(rect=(0.0, plots.footer_fraction(figure), 1.0, 1.0))
+    return plots._save(figure, target)
+
+
+def _what(results: Results) -> str:
+    m = _materials(results)
+    return (f"Wrinkling ({case_name(results)}, h = {m['h'] * NM:.0f} nm, "
+            f"H/h = {m['ratio']:g})")
 
 
 @plotter("wrinkling")
@@ -94,11 +98,11 @@ def critical_strain_vs_ratio(results: Results, out_dir: Path) -> Path | None:
         ax.plot(table[:, 0], table[:, 1], "ko", label="FE (wavelength search)")
     ax.set_xlabel("substrate / film thickness H/h (–)")
     ax.set_ylabel("critical film strain ε_c (–)")
-    ax.set_title(f"Critical strain vs H/h (h = {m['h'] * NM:.0f} nm,"
-                 f" E_f = {m['E_f'] / 1e9:.3g} GPa)")
+    ax.set_title(f"{_what(results)}:\ncritical strain vs H/h (E_f = {m['E_f'] / 1e9:.3g} GPa;"
+                 " independent of temperature)", fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    return _save(figure, out_dir / "critical_strain_vs_ratio.png")
+    return _save(figure, out_dir / "critical_strain_vs_ratio.png", results)
 
 
 # ----------------------------------------------------------------------------- Fig. 5b
@@ -134,16 +138,34 @@ def wrinkle_profiles(results: Results, out_dir: Path) -> Path | None:
         return None
     ax.set_xlabel("x, current (µm)")
     ax.set_ylabel("film surface height − mean (µm)")
-    ax.set_title("Wrinkle profiles on heating (one periodic cell)")
+    ax.set_title(f"{_what(results)}:\nwrinkle profiles on heating, "
+                 f"{temperature_span(results)} (one periodic cell)", fontsize=10)
     ax.legend(fontsize=8, title="temperature")
     ax.grid(alpha=0.3)
-    return _save(figure, out_dir / "wrinkle_profiles.png")
+    return _save(figure, out_dir / "wrinkle_profiles.png", results)
 
 
 # ----------------------------------------------------------------------------- Fig. 5c
-def amplitude_figure(runs: Sequence[Results], target: Path) -> Path | None:
+def run_labels(runs: Sequence[Results]) -> list[str]:
+    """A legend label per run naming what differs between them (h, H/h, E_f, E_s), so a
+    sweep over substrate.ratio is not labelled by the film thickness it shares."""
+    materials = [_materials(results) for results in runs]
+    shown = {"h": ("h", lambda v: f"{v * NM:.0f} nm"), "ratio": ("H/h", lambda v: f"{v:g}"),
+             "E_f": ("E_f", lambda v: f"{v / 1e9:.3g} GPa"),
+             "E_s": ("E_s", lambda v: f"{v / 1e6:.3g} MPa")}
+    differ = [key for key in shown if len({round(m[key], 12) for m in materials}) > 1]
+    keys = differ or ["h"]
+    return [", ".join(f"{shown[key][0]} = {shown[key][1](m[key])}" for key in keys)
+            for m in materials]
+
+
+def amplitude_figure(runs: Sequence[Results], target: Path,
+                     labels: Sequence[str] | None = None, footer_text: str | None = None
+                     ) -> Path | None:
     """FE amplitude (markers) vs temperature with eq. 3 (lines) for one or several runs
-    (e.g. a sweep over film.thickness): eq. 3 uses each run's film strain and FE eps_c."""
+    (e.g. a sweep over film.thickness): eq. 3 uses each run's film strain and FE eps_c.
+    ``labels``: one per run (default :func:`run_labels`: what differs between the runs)."""
+    labels = list(labels) if labels is not None else run_labels(runs)
     figure = _figure(figsize=(6.4, 4.4))
     ax = figure.add_subplot()
     colours = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown"]
@@ -159,7 +181,7 @@ def amplitude_figure(runs: Sequence[Results], target: Path) -> Path | None:
         eps_c = _quantity(results, "strain_critical_cell") or _quantity(results,
                                                                           "strain_critical")
         colour = colours[i % len(colours)]
-        label = f"h = {m['h'] * NM:.0f} nm"
+        label = labels[i]
         ax.plot(T, amplitude * UM, "o", color=colour, ms=4, label=f"FE, {label}")
         if eps_c is not None and T.size > 1:
             order = np.argsort(T)
@@ -172,24 +194,54 @@ def amplitude_figure(runs: Sequence[Results], target: Path) -> Path | None:
         return None
     ax.set_xlabel("temperature (°C)")
     ax.set_ylabel("wrinkle amplitude A (µm)")
-    ax.set_title("Wrinkle amplitude vs temperature: FE and eq. 3, A = h √(ε/ε_c − 1)")
+    if len(runs) == 1:
+        what = f"{_what(runs[0])}:\n"
+    else:
+        what = f"Wrinkling, {len(runs)} runs ({case_name(runs[0])}):\n"
+    ax.set_title(f"{what}wrinkle amplitude vs temperature, FE and eq. 3, A = h √(ε/ε_c − 1)",
+                 fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    return _save(figure, Path(target))
+    return _save(figure, Path(target), runs[0], footer_text)
 
 
 def amplitude_vs_temperature(results: Results, out_dir: Path) -> Path | None:
     return amplitude_figure([results], out_dir / "amplitude_vs_temperature.png")
 
 
-def sweep_amplitudes(out_dirs: Sequence[str | Path], target: str | Path) -> Path | None:
+def sweep_amplitudes(out_dirs: Sequence[str | Path], target: str | Path,
+                     labels: Sequence[str] | None = None, footer_text: str | None = None
+                     ) -> Path | None:
     """Fig. 5c for a sweep: the amplitude curves of several run directories on one axis."""
-    return amplitude_figure([read_results(d) for d in out_dirs], Path(target))
+    return amplitude_figure([read_results(d) for d in out_dirs], Path(target), labels,
+                            footer_text)
+
+
+def _sweep_labels(point_dirs: Sequence[str | Path], out: Path) -> list[str] | None:
+    """``substrate.ratio = 40`` per point, from OUT/sweep.json (None if it is not there)."""
+    import json
+
+    try:
+        sweep = json.loads((out / "sweep.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    by_folder = {str(point.get("folder")): point.get("values") or {}
+                 for point in sweep.get("points", [])}
+    labels = []
+    for folder in point_dirs:
+        values = by_folder.get(Path(folder).name)
+        if not values:
+            return None
+        labels.append(", ".join(f"{key} = {value}" for key, value in values.items()))
+    return labels
 
 
 def sweep_figures(point_dirs: Sequence[str | Path], out: str | Path) -> list[Path]:
-    """What `lce sweep` draws for the wrinkling scene: Fig. 5c over all its points."""
-    made = sweep_amplitudes(point_dirs, Path(out) / "sweep_amplitude_vs_temperature.png")
+    """What `lce sweep` draws for the wrinkling scene: Fig. 5c over all its points, one curve
+    per point labelled by its swept values."""
+    out = Path(out)
+    made = sweep_amplitudes(point_dirs, out / "sweep_amplitude_vs_temperature.png",
+                            _sweep_labels(point_dirs, out), f"sweep: {out}")
     return [made] if made is not None else []
 
 
@@ -213,10 +265,11 @@ def wavenumber_search(results: Results, out_dir: Path) -> Path | None:
         ax.axvline(best * UM, color="k", ls=":", lw=1.0, label=f"FE minimum {best * UM:.2f} µm")
     ax.set_xlabel("cell width = wavelength λ (µm)")
     ax.set_ylabel("critical film strain ε_c (–)")
-    ax.set_title("Wavelength selection: ε_c of a one-wavelength periodic cell")
+    ax.set_title(f"{_what(results)}:\nwavelength selection, ε_c of a one-wavelength periodic "
+                 "cell", fontsize=10)
     ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
-    return _save(figure, out_dir / "wavenumber_search.png")
+    return _save(figure, out_dir / "wavenumber_search.png", results)
 
 
 def buckling_mode(results: Results, out_dir: Path) -> Path | None:
@@ -234,9 +287,14 @@ def buckling_mode(results: Results, out_dir: Path) -> Path | None:
     sc = ax.scatter((points[shown, 0] + scale * u[shown, 0]) * UM,
                     (points[shown, 1] + scale * u[shown, 1] - points[:, 1].max()) * UM,
                     c=u[shown, 1], s=6, cmap="coolwarm")
-    figure.colorbar(sc, ax=ax, label="mode u_y (crest = 1)")
+    figure.colorbar(sc, ax=ax, label="mode u_y, crest = 1 (–)")
     ax.set_xlabel("x (µm)")
     ax.set_ylabel("y − film surface (µm)")
-    ax.set_title("Critical wrinkling mode (vertices, exaggerated; top 60 h)")
+    attrs = (results.mode_attrs or {}).get(0) or {}
+    onset = attrs.get("T_onset")
+    at = (f" at T_onset = {float(onset):.2f} °C"
+          if isinstance(onset, (int, float)) and math.isfinite(onset) else "")
+    ax.set_title(f"{_what(results)}:\ncritical wrinkling mode{at} (vertices, exaggerated; "
+                 "top 60 h)", fontsize=10)
     ax.grid(alpha=0.3)
-    return _save(figure, out_dir / "buckling_mode.png")
+    return _save(figure, out_dir / "buckling_mode.png", results)
