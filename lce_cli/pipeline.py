@@ -7,6 +7,9 @@
 from __future__ import annotations
 
 import logging
+import os
+import signal
+import threading
 import time
 import warnings
 from pathlib import Path
@@ -15,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from lce_cli.model import cauchy_at_points, cell_means, cell_pressure, vertex_displacement
+from lce_cli.solver.errors import SolverError
 
 
 class Recorder:
@@ -36,8 +40,16 @@ class Recorder:
     def __init__(self, writer, scene, case, quiet: bool = True,
                  tail: tuple[tuple[str, float], ...] = ()):
         self.writer, self.scene, self.fields = writer, scene, set(case.output.fields)
-        self.steps = 0
+        self.steps = int(getattr(writer, "n_steps", 0))  # a resumed run continues the numbering
         self.progress = None
+        # What a scene knows so far: run_case writes these to summary.json if the run fails or
+        # is interrupted, so a critical temperature computed before a later failure is kept.
+        self.quantities: dict[str, Any] = {}
+        self.units: dict[str, str] = {}
+        self.reached: float | None = None  # the largest load parameter recorded
+        self.guard: InterruptGuard | None = None  # run_case's signal handling
+        self.resuming = bool(getattr(writer, "resumed", False))
+        self._resume_points = writer.checkpoints() if self.resuming else {}
         # stages run_case adds after the scene's own, as shares of the whole bar
         self._tail = tuple((str(name), float(share)) for name, share in tail)
         self._stages: list[tuple[str, float, float]] = []  # (name, start, width) in [0, 1]
@@ -138,6 +150,8 @@ class Recorder:
             point_fields, cell_fields = self.state_fields(problem, state, load_parameter)
         self.writer.write_step(self.steps, values, point_fields, cell_fields)
         self.steps += 1
+        self.reached = max(float(load_parameter), self.reached if self.reached is not None
+                           else -np.inf)
         self._advance(self._stage_fraction(load_parameter))
         if self.progress is not None:
             postfix = f"T={temperature:.2f} degC step {step}"
@@ -145,10 +159,12 @@ class Recorder:
                 postfix += f" newton {info['iterations']}"
             self.progress.set_postfix_str(postfix)
             self.progress.refresh()
+        self.stop_if_interrupted()
 
     def stage(self, text: str, load_parameter: float | None = None) -> None:
         """Show what a long run is doing between recorded steps (e.g. a critical point);
         ``load_parameter`` moves the bar within the current stage."""
+        self.stop_if_interrupted()
         self._advance(self._stage_fraction(load_parameter))
         if self.progress is None:
             return
@@ -164,6 +180,31 @@ class Recorder:
         from tqdm import tqdm
 
         return tqdm.external_write_mode(file=self.progress.fp)
+
+    # -- interrupts and resume --------------------------------------------------------------
+    def stop_if_interrupted(self) -> None:
+        """Raise :class:`RunInterrupted` if SIGINT/SIGTERM arrived: called after each recorded
+        step (and by ``stage``), so the step in progress is finished and written first. A
+        scene with a long stretch between records may call it at its own safe points."""
+        if self.guard is not None:
+            self.guard.check()
+
+    def checkpoint(self, stage: str, step: int, load_parameter: float, state: np.ndarray,
+                   step_size: float, data: dict | None = None) -> None:
+        """Store the restart point of ``stage`` (``checkpoint/<stage>`` in results.h5): the
+        converged ``state`` at ``load_parameter``, the next ``step_size``, the stage's own
+        ``step`` counter and ``data`` (JSON: what the stage has found so far, e.g. a
+        critical temperature, or ``{"done": true, ...}`` once it finished). Call it right
+        after recording the step it belongs to; ``--resume`` continues from the last one."""
+        self.writer.checkpoint(stage, step, load_parameter, state, step_size, data)
+
+    def resume_point(self, stage: str) -> dict | None:
+        """The last checkpoint of ``stage`` when the run was started with ``--resume`` (keys
+        step, load_parameter, state, step_size, data), else None: start the stage afresh.
+        Path steps written after the run's last checkpoint have been dropped, so recording
+        from the returned point continues ``path/`` without a gap or a repeat."""
+        point = self._resume_points.get(stage)
+        return None if point is None else dict(point)
 
     def state_fields(self, problem, state, load_parameter):
         full = problem.full_state(state, load_parameter)
@@ -219,53 +260,198 @@ def _solve_seconds() -> float | None:
     return float(stats.get("factor_seconds", 0.0) + stats.get("solve_seconds", 0.0))
 
 
+class RunInterrupted(BaseException):  # noqa: N818 - named like KeyboardInterrupt
+    """SIGINT or SIGTERM stopped the run after its current step.
+
+    A ``BaseException`` like ``KeyboardInterrupt``, so no ``except Exception`` in a scene
+    swallows it. ``exit_code`` is the shell's convention, 128 + the signal number (130, 143);
+    ``resume_command`` is the line that continues the run (set by ``run_case``).
+    """
+
+    def __init__(self, signum: int) -> None:
+        self.signum = int(signum)
+        try:
+            self.signal_name = signal.Signals(self.signum).name
+        except ValueError:
+            self.signal_name = f"signal {self.signum}"
+        self.resume_command = ""
+        super().__init__(f"interrupted by {self.signal_name}")
+
+    @property
+    def exit_code(self) -> int:
+        return 128 + self.signum
+
+
+class IncompleteRun(SolverError):
+    """The analysis returned without reaching temperature.final (e.g. it ran out of
+    analysis.max_steps): a numerical failure, not a result at whatever temperature it got to."""
+
+
+class InterruptGuard:
+    """SIGINT/SIGTERM handling of one run (context manager; main thread only).
+
+    While ``defer`` is set (the analysis, whose steps must not be torn in half) the first
+    signal is only noted, and ``check()`` (``Recorder.stop_if_interrupted``, after each written
+    step) raises :class:`RunInterrupted`; a second signal, or one outside the analysis, raises
+    at once. The previous handlers are restored on exit.
+    """
+
+    def __init__(self) -> None:
+        self.signum: int | None = None
+        self.defer = False
+        self._previous: dict[int, Any] = {}
+
+    def __enter__(self) -> InterruptGuard:
+        if threading.current_thread() is threading.main_thread():
+            for signum in (signal.SIGINT, signal.SIGTERM):
+                try:
+                    self._previous[signum] = signal.signal(signum, self._handle)
+                except (ValueError, OSError):
+                    pass
+        return self
+
+    def __exit__(self, *exc_info: Any) -> None:
+        for signum, handler in self._previous.items():
+            signal.signal(signum, handler)
+        self._previous.clear()
+
+    def _handle(self, signum: int, frame: Any) -> None:
+        first = self.signum is None
+        if first:
+            self.signum = signum
+        if not (first and self.defer):
+            raise RunInterrupted(signum)
+
+    def check(self) -> None:
+        if self.signum is not None:
+            raise RunInterrupted(self.signum)
+
+
+FINAL_TOLERANCE = 1e-9  # load parameter short of 1 that still counts as the final temperature
+
+
+def _resume_command(source: str | None, out: Path, overrides: Any) -> str:
+    import shlex
+
+    parts = ["lce", "run", shlex.quote(source or "CASE"), "-o", shlex.quote(str(out))]
+    items = overrides.items() if isinstance(overrides, dict) else None
+    for item in ([f"{k}={v}" for k, v in items] if items is not None else list(overrides or [])):
+        parts += ["--set", shlex.quote(str(item))]
+    return " ".join([*parts, "--resume"])
+
+
 def run_case(case: Any, out: str | Path | None = None, overrides=None,
-             quiet: bool = True, on_warning=None) -> dict[str, Any]:
+             quiet: bool = True, on_warning=None, *, resume: bool = False) -> dict[str, Any]:
     """Run one case end to end and return the summary (also written to OUT/summary.json).
 
     ``case`` is a path to a YAML case, a dict, or a validated ``Case``.  Raises ``CaseError``
-    for bad input, ``SolverError`` for a numerical failure (results written so far are kept
-    and summary.json records the failure).  Warnings of the analysis are recorded in the
-    summary (``warnings``) and passed, one line each, to ``on_warning(message)`` (default:
-    the ``lce_cli`` logger); the CLI prints them as ``lce: warning: ...``.
+    for bad input, ``OutputFolderError`` for an output folder that cannot be used (a file,
+    read-only, or locked by another run), ``SolverError`` for a numerical failure (results
+    written so far are kept and summary.json records ``status: failed``, the reason and every
+    quantity the scene had put in ``recorder.quantities``; a path that ends short of
+    ``temperature.final`` is such a failure, :class:`IncompleteRun`), and
+    :class:`RunInterrupted` after SIGINT/SIGTERM (``status: interrupted``). Warnings of the
+    input and the analysis are recorded in the summary (``warnings``) and passed, one line
+    each, to ``on_warning(message)`` (default: the ``lce_cli`` logger).
+
+    The run owns OUT: it holds ``OUT/.lce.lock`` while it writes and first removes what an
+    earlier run wrote there (``lce_cli.results.folder``). ``resume=True`` instead reopens
+    OUT/results.h5 and lets the scene continue from its checkpoints
+    (``Recorder.resume_point``); a finished run (``status: ok``) is returned as it is.
     """
-    from lce_cli import __version__
     from lce_cli.config import Case, load_case
-    from lce_cli.results import ResultsWriter, write_summary, write_xdmf
-    from lce_cli.scenes import get_scene
-    from lce_cli.solver.linear import preferred_backend as linear_backend
+    from lce_cli.results import folder
 
     started = time.perf_counter()
-    solve_start = _solve_seconds() or 0.0
     source = str(case) if isinstance(case, (str, Path)) else None
     if not isinstance(case, Case):
         case = load_case(case, overrides)
-    out = Path(out) if out is not None else Path("out") / case.scene
+    out = folder.prepare(Path(out) if out is not None else Path("out") / case.scene)
+    with folder.FolderLock(out), InterruptGuard() as guard:
+        return _run_in_folder(case, out, source, overrides, quiet, on_warning, resume, guard,
+                              started)
+
+
+def _run_in_folder(case: Any, out: Path, source: str | None, overrides: Any, quiet: bool,
+                   on_warning: Any, resume: bool, guard: InterruptGuard,
+                   started: float) -> dict[str, Any]:
+    from lce_cli.results import folder, read_summary
+
+    solve_start = _solve_seconds() or 0.0
+    warn = on_warning or _log_warning
+    if resume and (out / "summary.json").is_file():
+        try:
+            previous = read_summary(out)
+        except (OSError, ValueError):
+            previous = None
+        if isinstance(previous, dict) and previous.get("status") == "ok":
+            return previous  # finished: nothing to resume
+    if not resume:
+        folder.clear_earlier_run(out)
+    users_files = folder.folder_files(out) - {p.name for p in folder.earlier_run_files(out)}
+    try:
+        return _run_scene(case, out, source, overrides, quiet, warn, resume, guard, started,
+                          solve_start)
+    finally:
+        folder.write_manifest(out, users_files)
+
+
+def _run_scene(case: Any, out: Path, source: str | None, overrides: Any, quiet: bool, warn: Any,
+               resume: bool, guard: InterruptGuard, started: float,
+               solve_start: float) -> dict[str, Any]:
+    """Build, analyse, write: the stages of one run inside its locked folder."""
+    from lce_cli import __version__ as version
+    from lce_cli.results import ResultsWriter, read_summary, write_summary, write_xdmf
+    from lce_cli.results.folder import OutputFolderError
+    from lce_cli.scenes import get_scene
+    from lce_cli.solver.linear import preferred_backend as linear_backend
+
+    for message in case.warnings:
+        warn(message)
     scene_module = get_scene(case.scene)
     scene = scene_module.build(case)
     problem = scene.problem
     mesh_info = {"cells": int(problem.assembler.n_elements), "dofs": int(problem.size),
                  "element": "Q2/P1disc" if problem.assembler.pressure_per_element else "Q2",
                  "model": case.model, **scene.info.get("mesh", {})}
-    outcome, failure, caught = None, None, []
-    with ResultsWriter(out, case.resolved(), scene.points, scene.cells, scene.cell_type,
-                       scene=case.scene) as writer:
+    provenance = {"case_file": source, "overrides": [str(o) for o in overrides or []]
+                  if not isinstance(overrides, dict) else overrides,
+                  "warnings": list(case.warnings)}
+    base = dict(scene=case.scene, convention=case.lce.convention, mesh=mesh_info,
+                version=version)
+    outcome, failure, interrupted, caught, messages = None, None, None, [], []
+    try:
+        writer = ResultsWriter(out, case.resolved(), scene.points, scene.cells,
+                               scene.cell_type, scene=case.scene, resume=resume)
+    except ValueError as error:  # --resume on a file of another case
+        raise OutputFolderError(str(error), out) from None
+    with writer:
+        # marks the folder as a run in progress: after kill -9 summary.json says "running"
+        write_summary(out, quantities={}, units={}, reference={}, timing={}, **base,
+                      extra={"status": "running", "pid": os.getpid(), **provenance})
         recorder = Recorder(writer, scene, case, quiet,
                             tail=(("plots", PLOTS_SHARE),) if case.output.plots else ())
+        recorder.guard = guard
+        guard.defer = True
         try:
             with linear_backend(case.analysis.linear_solver), \
                     warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
                 outcome = scene_module.analyse(scene, case, recorder)
+        except RunInterrupted as error:
+            interrupted = error
+        except KeyboardInterrupt:  # a SIGINT that reached Python without our handler
+            interrupted = RunInterrupted(signal.SIGINT)
         except Exception as error:  # keep what was written, record why, re-raise
             failure = error
         finally:
+            guard.defer = False
             if outcome is None:
                 recorder.close()
-        messages = _warning_lines(caught)
+        messages = list(case.warnings) + _warning_lines(caught)
         with recorder.above_bar():
-            for message in messages:
-                (on_warning or _log_warning)(message)
+            for message in messages[len(case.warnings):]:
+                warn(message)
         if outcome is not None:
             writer.set_units(outcome.units)
     total = time.perf_counter() - started
@@ -274,15 +460,35 @@ def run_case(case: Any, out: str | Path | None = None, overrides=None,
     timing = {"total": total, "assembly": assembly,
               "solve": (solve_seconds - solve_start) if solve_seconds is not None
               else total - assembly}
-    common = dict(scene=case.scene, convention=case.lce.convention, mesh=mesh_info,
-                  timing=timing, version=__version__)
-    provenance = {"case_file": source, "overrides": [str(o) for o in overrides or []]
-                  if not isinstance(overrides, dict) else overrides, "warnings": messages}
+    common = dict(**base, timing=timing)
+    provenance["warnings"] = messages
+    partial = dict(quantities=dict(recorder.quantities), units=dict(recorder.units),
+                   reference={})
+    reached = None
+    if recorder.reached is not None:
+        reached = {"load_parameter": recorder.reached,
+                   "temperature": scene.load.temperature_at(recorder.reached)}
+    if interrupted is not None:
+        interrupted.resume_command = _resume_command(source, out, overrides)
+        write_summary(out, **partial, **common, extra={
+            "status": "interrupted", "error": str(interrupted), "reached": reached,
+            "resume": interrupted.resume_command, **provenance})
+        raise interrupted
     if failure is not None:
-        write_summary(out, quantities={}, units={}, reference={},
-                      extra={"status": "failed", "error": str(failure), **provenance},
-                      **common)
+        write_summary(out, **partial, **common, extra={
+            "status": "failed", "error": str(failure), "reached": reached, **provenance})
         raise failure
+    if reached is not None and reached["load_parameter"] < 1.0 - FINAL_TOLERANCE:
+        reason = (f"the path stopped at {reached['temperature']:.6g} °C (load parameter "
+                  f"{reached['load_parameter']:.6g}), short of temperature.final "
+                  f"{case.temperature.final:.6g} °C, after {recorder.steps} steps "
+                  f"(analysis.max_steps {case.analysis.max_steps}, analysis.min_step "
+                  f"{case.analysis.min_step:g})")
+        write_summary(out, quantities={**recorder.quantities, **outcome.quantities},
+                      units={**recorder.units, **outcome.units}, reference=outcome.reference,
+                      **common, extra={**outcome.extra, "status": "failed", "error": reason,
+                                       "reached": reached, **provenance})
+        raise IncompleteRun(reason)
     write_summary(out, quantities=outcome.quantities, units=outcome.units,
                   reference=outcome.reference,
                   extra={"status": "ok", **outcome.extra, **provenance}, **common)
@@ -296,6 +502,4 @@ def run_case(case: Any, out: str | Path | None = None, overrides=None,
             draw(out)
     finally:
         recorder.close(completed=True)
-    from lce_cli.results import read_summary
-
     return read_summary(out)

@@ -18,4 +18,6 @@ def check_command(case_path: str, overrides: tuple[str, ...]) -> None:
         case = load_case(case_path, list(overrides))
     except CaseError as error:
         raise UserError(str(error)) from None
+    for warning in case.warnings:
+        click.echo(f"lce: warning: {warning}", err=True)
     click.echo(f"{case_path}: ok (scene {case.scene}, model {case.model})")

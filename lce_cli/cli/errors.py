@@ -32,6 +32,17 @@ class NumericalFailure(UserError):
     label = "numerical failure"
 
 
+class Interrupted(UserError):
+    """SIGINT/SIGTERM stopped a run after its current step; ``lce: interrupted: ...``, status
+    128 + the signal number (130 for Ctrl-C, 143 for SIGTERM), as a shell reports it."""
+
+    label = "interrupted"
+
+    def __init__(self, message: str, exit_code: int = 130) -> None:
+        super().__init__(message)
+        self.exit_code = exit_code
+
+
 def solver_error_class() -> type[Exception]:
     """``lce_cli.solver.errors.SolverError``, or a placeholder that nothing raises.
 

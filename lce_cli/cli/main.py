@@ -43,9 +43,9 @@ class LceGroup(click.Group):
         except click.ClickException as error:
             error.show()
             sys.exit(error.exit_code)
-        except click.exceptions.Abort:
-            click.echo("lce: aborted", err=True)
-            sys.exit(1)
+        except (click.exceptions.Abort, KeyboardInterrupt):  # Ctrl-C outside a run's guard
+            click.echo("lce: interrupted", err=True)
+            sys.exit(130)
         sys.exit(result if isinstance(result, int) else 0)
 
 

@@ -9,7 +9,7 @@ from typing import Any
 
 import click
 
-from lce_cli.cli.errors import NumericalFailure, UserError, solver_error_class
+from lce_cli.cli.errors import Interrupted, NumericalFailure, UserError, solver_error_class
 from lce_cli.cli.options import set_option
 from lce_cli.config import CaseError, load_case
 
@@ -67,8 +67,17 @@ def print_warning(message: str) -> None:
 )
 @set_option
 @click.option("--quiet", is_flag=True, help="No progress output, only the final table.")
-def run_command(case_path: str, out: str | None, overrides: tuple[str, ...], quiet: bool) -> None:
-    """Run CASE: equilibrium path, stability, results in OUT (summary.json, results.h5, plots)."""
+@click.option("--resume", is_flag=True,
+              help="Continue an interrupted or killed run in OUT from its last checkpoint.")
+def run_command(case_path: str, out: str | None, overrides: tuple[str, ...], quiet: bool,
+                resume: bool) -> None:
+    """Run CASE: equilibrium path, stability, results in OUT (summary.json, results.h5, plots).
+
+    The run owns OUT: a second run into the same folder is refused while this one writes,
+    and the files of an earlier run there (its summary, results and plots) are replaced.
+    Ctrl-C or SIGTERM finishes the current step, writes summary.json with status
+    "interrupted" and exits 130 / 143; --resume continues from there.
+    """
     override_list = list(overrides)
     # Validate before importing the numerical stack, so a typo costs milliseconds, not a solve.
     try:
@@ -77,20 +86,26 @@ def run_command(case_path: str, out: str | None, overrides: tuple[str, ...], qui
         raise UserError(str(error)) from None
     out_dir = Path(out) if out else default_out_dir(case_path)
 
-    from lce_cli.pipeline import run_case
+    from lce_cli.pipeline import RunInterrupted, run_case
+    from lce_cli.results.folder import OutputFolderError
 
     solver_error = solver_error_class()
     try:
         summary = run_case(case_path, out=out_dir, overrides=override_list, quiet=quiet,
-                           on_warning=print_warning)
-    except CaseError as error:
+                           on_warning=print_warning, resume=resume)
+    except (CaseError, OutputFolderError) as error:
         raise UserError(str(error)) from None
+    except RunInterrupted as error:
+        how = error.resume_command or f"lce run {case_path} -o {out_dir} --resume"
+        raise Interrupted(f"by {error.signal_name}; results so far are in {out_dir}; "
+                          f"continue with: {how}",
+                          error.exit_code) from None
     except NotImplementedError as error:  # a scene or option not built yet: say so, no traceback
         raise UserError(str(error)) from None
     except solver_error as error:
         raise NumericalFailure(f"{error}; results so far are in {out_dir}") from None
     except KeyboardInterrupt:
-        raise NumericalFailure(f"interrupted; results so far are in {out_dir}") from None
+        raise Interrupted(f"interrupted; results so far are in {out_dir}") from None
 
     lines = quantities_table(summary or {})
     if lines:

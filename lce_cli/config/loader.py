@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import copy
 import difflib
+import re
+import reprlib
 import typing
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -24,8 +26,33 @@ from lce_cli.config.schema import CASE_CLASSES, SCENES, Case
 Overrides = Iterable[str] | Mapping[str, Any] | None
 
 
+# YAML 1.1 (PyYAML) reads 1e-3 or 1e400 as strings: a float needs a dot and a signed exponent
+# there. Case files are written by people who expect the YAML 1.2 / JSON reading, so every
+# decimal with an exponent is a number (1e400 then becomes inf and is refused as not finite).
+_YAML12_EXPONENT_FLOAT = re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$")
+# A case file is a few dozen keys; more aliases than this is an alias bomb (billion laughs),
+# whose expansion would exhaust memory in whatever walks the data after parsing.
+MAX_ALIASES = 100
+MAX_CASE_BYTES = 1_000_000
+
+
 class _UniqueKeyLoader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` that rejects duplicate keys, which PyYAML would silently collapse."""
+    """``yaml.SafeLoader`` that rejects duplicate keys (PyYAML would silently collapse them),
+    reads exponent floats the YAML 1.2 way and refuses alias bombs."""
+
+    def __init__(self, stream: Any) -> None:
+        super().__init__(stream)
+        self._aliases = 0
+
+    def compose_node(self, parent: Any, index: Any) -> Any:
+        if self.check_event(yaml.AliasEvent):
+            self._aliases += 1
+            if self._aliases > MAX_ALIASES:
+                event = self.peek_event()
+                raise yaml.composer.ComposerError(
+                    None, None, f"more than {MAX_ALIASES} aliases (*name): a case file does not "
+                    "need them; is this a YAML alias bomb?", event.start_mark)
+        return super().compose_node(parent, index)
 
     def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
         seen: set[Any] = set()
@@ -33,7 +60,13 @@ class _UniqueKeyLoader(yaml.SafeLoader):
             if key_node.tag == "tag:yaml.org,2002:merge":
                 continue
             key = self.construct_object(key_node, deep=deep)
-            if key in seen:
+            try:
+                duplicate = key in seen
+            except TypeError:  # an unhashable key (a list or mapping used as a key)
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"a key must be a plain name, got {key!r}", key_node.start_mark
+                ) from None
+            if duplicate:
                 raise yaml.constructor.ConstructorError(
                     None, None, f"duplicate key {key!r}", key_node.start_mark
                 )
@@ -41,15 +74,29 @@ class _UniqueKeyLoader(yaml.SafeLoader):
         return super().construct_mapping(node, deep=deep)
 
 
+_UniqueKeyLoader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", _YAML12_EXPONENT_FLOAT, list("-+0123456789.")
+)
+
+
+def parse_yaml(text: str) -> Any:
+    """``text`` as YAML data the way a case file is read (duplicate keys are errors, 1e-3 is a
+    float). Raises ``yaml.YAMLError``, or ``RecursionError`` for absurdly deep nesting."""
+    return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+
+
 def show(value: Any) -> str:
     """A value as the user would recognise it in a message (strings quoted), kept short."""
     if isinstance(value, str):
         text = repr(value)
     elif isinstance(value, (bool, list, dict)) or value is None:
-        text = yaml.safe_dump(value, default_flow_style=True, width=10_000)
-        text = text.strip().removesuffix("...").strip()
+        try:
+            text = yaml.safe_dump(value, default_flow_style=True, width=10_000)
+            text = text.strip().removesuffix("...").strip()
+        except (yaml.YAMLError, RecursionError):  # deep or odd data: a short form is enough
+            text = reprlib.repr(value)
     else:
-        text = repr(value)
+        text = reprlib.repr(value) if isinstance(value, int) else repr(value)
     return text if len(text) <= 80 else text[:77] + "..."
 
 
@@ -103,8 +150,8 @@ def parse_overrides(overrides: Overrides) -> dict[str, Any]:
             if not separator or not key.strip():
                 raise CaseError(f"--set {text!r}: expected key.path=value (e.g. --set lce.E=60kPa)")
             try:
-                value = yaml.safe_load(raw)
-            except yaml.YAMLError:
+                value = parse_yaml(raw)
+            except (yaml.YAMLError, RecursionError, ValueError):
                 raise CaseError(
                     f"--set {text!r}: the value {raw!r} is not valid YAML", key=key.strip()
                 ) from None
@@ -123,11 +170,22 @@ def _read_yaml(path: Path, label: str) -> Any:
     if path.is_dir():
         raise CaseError("is a directory, expected a YAML case file", file=label)
     try:
+        if path.stat().st_size > MAX_CASE_BYTES:
+            raise CaseError(f"the file is larger than {MAX_CASE_BYTES // 1000} kB; a case file "
+                            "is a few dozen keys (is this the right file?)", file=label)
         text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        raise CaseError(f"cannot read the case file: {error}", file=label) from None
+    except UnicodeDecodeError as error:
+        raise CaseError(f"not a UTF-8 text file ({error.reason} at byte {error.start}); a case "
+                        "file is YAML text", file=label) from None
+    except OSError as error:
+        raise CaseError(f"cannot read the case file: {error.strerror or error}",
+                        file=label) from None
     try:
-        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+        return parse_yaml(text)
+    except RecursionError:
+        raise CaseError("YAML nesting too deep to be a case file", file=label) from None
+    except ValueError as error:  # e.g. an integer of more than 4300 digits
+        raise CaseError(f"a value cannot be read: {error}", file=label) from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         problem = getattr(error, "problem", None) or str(error)
@@ -168,6 +226,9 @@ def _from_validation_error(error: ValidationError, case_class: type[Case], scene
         if "key" in context:
             loc = (*loc, context["key"])
         return CaseError(str(context["message"]), key=_dotted(loc))
+    if kind == "extra_forbidden" and loc[:1] == ("contact",) and scene != "microvalve":
+        return CaseError(f"not used by scene '{scene}': it has no walls (only the microvalve "
+                         "has contact); remove the contact section", key=_dotted(loc))
     if kind == "extra_forbidden":
         parent = _section_model(case_class, loc[:-1])
         allowed = list(parent.model_fields) if parent else []
@@ -176,6 +237,10 @@ def _from_validation_error(error: ValidationError, case_class: type[Case], scene
             f"unknown key;{suggest(loc[-1], allowed)} allowed {where}: {', '.join(allowed)}",
             key=_dotted(loc),
         )
+    if kind == "finite_number":
+        return CaseError(f"{show(given)} is not a finite number (YAML reads .nan, .inf and "
+                         "numbers beyond 1.8e308 such as 1e400 as NaN or infinity); give a "
+                         "finite value", key=_dotted(loc))
     if kind == "missing":
         return CaseError("required key is missing", key=_dotted(loc))
     if kind == "literal_error":
@@ -247,7 +312,12 @@ def load_case(source: str | Path | Mapping[str, Any], overrides: Overrides = Non
             case = case_class.model_validate(deep_merge(SCENE_DEFAULTS[scene], user))
         except ValidationError as error:
             raise _from_validation_error(error, case_class, scene) from None
+        from lce_cli.config.consistency import case_warnings
+        from lce_cli.config.resources import check_resources
+
+        warnings = case_warnings(user, case) + check_resources(case)
     except CaseError as error:
         raise error.with_file(label) from None
     case._source = Path(source) if label is not None else None
+    case._warnings = warnings
     return case

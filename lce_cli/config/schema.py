@@ -72,10 +72,22 @@ def _director(value: Any) -> list[float]:
         or not all(isinstance(c, (int, float)) and not isinstance(c, bool) for c in value)
     ):
         raise _fail(f"{value!r} is not a direction; give three numbers, e.g. [0, 0, 1]")
-    length = math.sqrt(sum(float(c) ** 2 for c in value))
-    if not math.isfinite(length) or length == 0.0:
+    try:
+        components = [float(c) for c in value]
+    except OverflowError:  # an integer too large for a float
+        raise _fail(
+            f"{value!r} has a component too large for a number; give e.g. [0, 0, 1]"
+        ) from None
+    if not all(math.isfinite(c) for c in components):
+        raise _fail(f"{value!r} has a component that is not a finite number (NaN or infinity); "
+                    "give three finite numbers, e.g. [0, 0, 1]")
+    scale = max(abs(c) for c in components)
+    if scale == 0.0:
         raise _fail(f"{value!r} has zero length; give a nonzero direction, e.g. [0, 0, 1]")
-    return [float(c) / length for c in value]
+    # scale first: [1e-200, 0, 0] and [1e200, 0, 0] are directions too (their squares are not)
+    scaled = [c / scale for c in components]
+    length = math.sqrt(sum(c * c for c in scaled))
+    return [c / length for c in scaled]
 
 
 def _penalty(value: Any) -> str | float:
@@ -93,7 +105,8 @@ def _penalty(value: Any) -> str | float:
 class Section(BaseModel):
     """Base for every section: unknown keys are errors, assignments are re-validated."""
 
-    model_config = ConfigDict(extra="forbid", validate_assignment=True)
+    # allow_inf_nan=False: .nan, .inf or 1e400 in a float field is a mistake, never a value
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
 
 
 class LCE(Section):
@@ -156,7 +169,8 @@ class WrinklingGeometry(Section):
     """The periodic film-on-substrate cell (paper Fig. 5); sizes follow from the film."""
 
     cell_wavelengths: int = Field(
-        1, ge=1, description="number of wrinkle wavelengths in the periodic cell (>= 1)"
+        1, ge=1, le=10_000,
+        description="number of wrinkle wavelengths in the periodic cell (1 to 10000)"
     )
 
 
@@ -210,10 +224,27 @@ class Contact(Section):
     walls: Literal["both", "one"] = Field("both", description="walls on both sides or one side")
 
 
+def _no_walls(enabled: bool) -> bool:
+    if enabled:
+        raise _fail("this scene has no walls to press against (only the microvalve has contact"
+                    "); remove the contact section")
+    return enabled
+
+
+class NoContact(Section):
+    """The contact section of a scene without walls: only ``enabled: false`` is allowed, so a
+    contact section copied from a microvalve case is refused instead of silently ignored."""
+
+    enabled: Annotated[bool, AfterValidator(_no_walls)] = Field(
+        False, description="always false: this scene has no walls"
+    )
+
+
 class Mesh(Section):
     """Discretisation."""
 
-    refinement: int = Field(1, ge=1, description="mesh refinement level (>= 1)")
+    refinement: int = Field(1, ge=1, le=10_000,
+                            description="mesh refinement level (1 to 10000)")
     element: Literal["quadratic"] = Field(
         "quadratic",
         description="element: quadratic = Q2 displacement / P1-discontinuous pressure",
@@ -288,6 +319,7 @@ class Case(Section):
     output: Output = Field(default_factory=Output, description="what to write")
 
     _source: Path | None = PrivateAttr(None)
+    _warnings: list[str] = PrivateAttr(default_factory=list)
 
     @property
     def source(self) -> Path | None:
@@ -298,6 +330,18 @@ class Case(Section):
         """The resolved case as plain JSON/YAML-safe data (what results.h5 stores)."""
         return self.model_dump(mode="json")
 
+    @property
+    def warnings(self) -> list[str]:
+        """Legal but suspicious input found by ``load_case`` (printed as ``lce: warning``)."""
+        return list(self._warnings)
+
+    @model_validator(mode="after")
+    def _consistent_across_keys(self) -> Case:
+        from lce_cli.config.consistency import check_case
+
+        check_case(self)
+        return self
+
 
 class CuboidCase(Case):
     scene: Literal["cuboid"] = Field("cuboid", description="which problem to set up")
@@ -306,6 +350,9 @@ class CuboidCase(Case):
     )
     geometry: CuboidGeometry = Field(
         default_factory=CuboidGeometry, description="dimensions of the scene"
+    )
+    contact: NoContact = Field(  # type: ignore[assignment]
+        default_factory=NoContact, description="no walls in this scene"
     )
 
 
@@ -334,6 +381,9 @@ class WrinklingCase(Case):
     )
     film: Film = Field(description="the stiff film")
     substrate: Substrate = Field(default_factory=Substrate, description="the LCE substrate")
+    contact: NoContact = Field(  # type: ignore[assignment]
+        default_factory=NoContact, description="no walls in this scene"
+    )
 
 
 class BilayerFilm(Film):
@@ -345,7 +395,8 @@ class BilayerFilm(Film):
         " its bending stiffness is negligible); resolved: a layer of Q2 hex elements"
         " (compressible neo-Hookean), for verification",
     )
-    layers: int = Field(1, ge=1, description="elements through a resolved film (>= 1)")
+    layers: int = Field(1, ge=1, le=10_000,
+                        description="elements through a resolved film (1 to 10000)")
     bending: float = Field(
         100.0,
         ge=0,
@@ -362,8 +413,10 @@ class BilayerMesh(Mesh):
     element_size: Length = Field(
         0.125e-3, description="in-plane element size of the quarter plate at refinement 1 (> 0)"
     )
-    thickness_elements: int = Field(2, ge=1, description="Q2 elements through the LCE (>= 1)")
-    min_elements: int = Field(4, ge=1, description="fewest elements along a quarter side (>= 1)")
+    thickness_elements: int = Field(2, ge=1, le=10_000,
+                                    description="Q2 elements through the LCE (1 to 10000)")
+    min_elements: int = Field(4, ge=1, le=10_000,
+                              description="fewest elements along a quarter side (1 to 10000)")
 
 
 class BilayerStudy(Section):
@@ -399,6 +452,9 @@ class BilayerCase(Case):
     film: BilayerFilm = Field(description="the stiff film on top of the LCE")
     mesh: BilayerMesh = Field(default_factory=BilayerMesh, description="discretisation")
     study: BilayerStudy = Field(default_factory=BilayerStudy, description="what is reported")
+    contact: NoContact = Field(  # type: ignore[assignment]
+        default_factory=NoContact, description="no walls in this scene"
+    )
 
 
 CASE_CLASSES: dict[str, type[Case]] = {

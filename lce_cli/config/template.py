@@ -16,7 +16,7 @@ from pydantic.fields import FieldInfo
 from lce_cli import __version__
 from lce_cli.config.errors import CaseError
 from lce_cli.config.loader import load_case, show, suggest
-from lce_cli.config.schema import SCENES
+from lce_cli.config.schema import SCENES, NoContact
 from lce_cli.config.units import (
     TEMPERATURE,
     TEMPERATURE_DIFFERENCE,
@@ -105,8 +105,8 @@ def case_template(scene: str) -> str:
     fields = type(case).model_fields
     for name, info in fields.items():
         value = getattr(case, name)
-        if value is None:
-            continue
+        if value is None or isinstance(value, NoContact):
+            continue  # nothing to set: the scene has no such part
         if isinstance(value, BaseModel):
             lines.append(_line("", name, "", info.description or ""))
             for key, sub_info in type(value).model_fields.items():

@@ -121,12 +121,16 @@ def parse_quantity(value: Any, kind: QuantityKind) -> float:
     if isinstance(value, (int, float)):
         number = float(value)
         if not math.isfinite(number):
-            raise _fail(f"{value!r} is not a finite number; {expected}")
+            raise _fail(f"{value!r} is not a finite number (YAML reads .nan, .inf and numbers "
+                        f"beyond 1.8e308 such as 1e400 as NaN or infinity); {expected}")
         return number
     match = _QUANTITY_PATTERN.match(value)
     if match is None:
         raise _fail(f"{value!r} is not a number with a unit; {expected}")
     number = float(match["number"])
+    if not math.isfinite(number):
+        raise _fail(f"{value!r}: {match['number']} is beyond the largest number (1.8e308); "
+                    f"{expected}")
     unit_text = match["unit"]
     if not unit_text:
         return number
@@ -139,7 +143,11 @@ def parse_quantity(value: Any, kind: QuantityKind) -> float:
     if quantity.dimensionality != kind.dimensionality:
         found = describe_dimension(quantity.dimensionality)
         raise _fail(f"{value!r} has units of {found}, {expected}")
-    return clean_float(float(quantity.to(kind.si_unit).magnitude))
+    converted = float(quantity.to(kind.si_unit).magnitude)
+    if not math.isfinite(converted):
+        raise _fail(f"{value!r} is beyond the largest number (1.8e308) in "
+                    f"{kind.si_unit}; {expected}")
+    return clean_float(converted)
 
 
 def parse_positive_quantity(value: Any, kind: QuantityKind) -> float:

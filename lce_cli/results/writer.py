@@ -149,7 +149,11 @@ class ResultsWriter:
         cell_type: str,
         *,
         scene: str | None = None,
+        resume: bool = False,
     ) -> None:
+        """``resume=True`` reopens an existing ``results.h5`` of the same case in append mode
+        (keeping the steps up to its last checkpoint; see :meth:`checkpoint`) instead of
+        truncating it; without a file to resume it starts a new one."""
         import h5py
 
         from lce_cli import __version__
@@ -168,6 +172,10 @@ class ResultsWriter:
             raise ValueError("cells refer to points that do not exist")
         self.n_points = len(points)
         self.n_cells = len(cells)
+        self.resumed = False
+        if resume and self.path.is_file():
+            self._reopen(case)
+            return
         self._file = h5py.File(self.path, "w")
         self._file.attrs["case"] = dumps(dict(case))
         self._file.attrs["scene"] = scene if scene is not None else _scene_name(case)
@@ -353,6 +361,109 @@ class ResultsWriter:
             names = [name for name in names if not name.startswith("[")]
         return " ".join(self._units.get(name) or path_unit(name.strip("[]"), self.dimension)
                         for name in names)
+
+    # -- checkpoints (resume) ----------------------------------------------------------------
+    def checkpoint(
+        self,
+        stage: str,
+        step: int,
+        load_parameter: float,
+        state: np.ndarray,
+        step_size: float,
+        data: Mapping[str, Any] | None = None,
+    ) -> None:
+        """Store the restart point of ``stage``: ``checkpoint/<stage>/<k>`` with the state vector,
+        load parameter, step size, step index, ``data`` (JSON) and how many path steps were
+        written when it was taken. Written completely before the stage's older checkpoints are
+        removed, so a run killed mid-write keeps its previous restart point."""
+        self._check_name(stage)
+        stages = self._file.require_group("checkpoint")
+        group_of_stage = stages.require_group(stage)
+        sequence = int(self._file.attrs.get("checkpoint_sequence", 0)) + 1
+        group = group_of_stage.create_group(str(sequence))
+        group.create_dataset("state", data=np.asarray(state, dtype=float))
+        group.attrs["step"] = int(step)
+        group.attrs["load_parameter"] = float(load_parameter)
+        group.attrs["step_size"] = float(step_size)
+        group.attrs["written_steps"] = self._n_steps
+        group.attrs["data"] = dumps(dict(data or {}))
+        group.attrs["sequence"] = sequence
+        group.attrs["complete"] = True  # last: a reader skips a checkpoint without it
+        self._file.attrs["checkpoint_sequence"] = sequence
+        for name in list(group_of_stage):
+            if name != str(sequence):
+                del group_of_stage[name]
+        self._file.flush()
+
+    def checkpoints(self) -> dict[str, dict[str, Any]]:
+        """The last complete checkpoint of every stage: ``{stage: {step, load_parameter, state,
+        step_size, data, written_steps, sequence}}``."""
+        import json
+
+        found: dict[str, dict[str, Any]] = {}
+        for stage, group_of_stage in self._file.get("checkpoint", {}).items():
+            complete = [group for group in group_of_stage.values()
+                        if group.attrs.get("complete", False) and "state" in group]
+            if not complete:
+                continue
+            group = max(complete, key=lambda g: int(g.attrs["sequence"]))
+            found[stage] = {
+                "step": int(group.attrs["step"]),
+                "load_parameter": float(group.attrs["load_parameter"]),
+                "step_size": float(group.attrs["step_size"]),
+                "state": group["state"][()],
+                "data": json.loads(group.attrs["data"]),
+                "written_steps": int(group.attrs["written_steps"]),
+                "sequence": int(group.attrs["sequence"]),
+            }
+        return found
+
+    def truncate(self, n_steps: int) -> None:
+        """Drop every path step after the first ``n_steps`` (and their step fields)."""
+        n_steps = max(0, min(int(n_steps), self._n_steps))
+        for dataset in self._path.values():
+            dataset.resize((n_steps,))
+        dropped = self._step_index[n_steps:]
+        self._step_index.resize((n_steps,))
+        for step in dropped:
+            if str(int(step)) in self._steps:
+                del self._steps[str(int(step))]
+        self._n_steps = n_steps
+        self._file.flush()
+
+    def _reopen(self, case: Mapping[str, Any]) -> None:
+        """Append mode on an existing file of the same case and mesh, cut after its last
+        checkpoint (steps written after it cannot be continued from)."""
+        import h5py
+
+        try:
+            self._file = h5py.File(self.path, "a")
+        except OSError as error:
+            raise ValueError(f"cannot reopen {self.path} to resume ({error})") from None
+        try:
+            stored = self._file.attrs.get("case")
+            if stored != dumps(dict(case)):
+                raise ValueError(f"{self.path} holds a different case (or lce version); "
+                                 "run without --resume to start over")
+            if "mesh" not in self._file or "step_index" not in self._file:
+                raise ValueError(f"{self.path} is incomplete; run without --resume")
+            # the mesh follows from the case (a scene may have replaced it: replace_mesh)
+            mesh = self._file["mesh"]
+            self.n_points, self.n_cells = len(mesh["points"]), len(mesh["cells"])
+            self.dimension = mesh["points"].shape[1]
+            self._units = {}
+            self._path = self._file.require_group("path")
+            self._steps = self._file.require_group("steps")
+            self._modes = self._file.require_group("modes")
+            self._step_index = self._file["step_index"]
+            lengths = [len(self._step_index)] + [len(d) for d in self._path.values()]
+            self._n_steps = min(lengths)
+            last = max(self.checkpoints().values(), key=lambda c: c["sequence"], default=None)
+            self.truncate(last["written_steps"] if last is not None else 0)
+        except BaseException:
+            self._file.close()
+            raise
+        self.resumed = True
 
     def flush(self) -> None:
         """Push everything written so far to disk."""

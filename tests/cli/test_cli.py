@@ -34,11 +34,17 @@ def fake_pipeline(monkeypatch):
     calls = []
     module = types.ModuleType("lce_cli.pipeline")
 
-    def run_case(case_path, out=None, overrides=None, quiet=False):
-        calls.append({"case": case_path, "out": out, "overrides": overrides, "quiet": quiet})
+    def run_case(case_path, out=None, overrides=None, quiet=False, **options):
+        calls.append({"case": case_path, "out": out, "overrides": overrides, "quiet": quiet,
+                      **options})
         return module.summary
 
+    class RunInterrupted(BaseException):
+        exit_code = 130
+        resume_command = ""
+
     module.run_case = run_case
+    module.RunInterrupted = RunInterrupted
     module.summary = {"quantities": {}}
     module.calls = calls
     monkeypatch.setitem(sys.modules, "lce_cli.pipeline", module)
@@ -180,7 +186,7 @@ def test_run_calls_the_pipeline_and_prints_quantities(runner, tmp_path, fake_pip
 
 
 def test_run_scene_not_implemented_is_a_user_error(runner, tmp_path, fake_pipeline):
-    def run_case(case_path, out=None, overrides=None, quiet=False):
+    def run_case(case_path, out=None, overrides=None, quiet=False, **options):
         raise NotImplementedError("scene 'bilayer' is not implemented yet")
 
     fake_pipeline.run_case = run_case
@@ -200,7 +206,7 @@ def test_run_numerical_failure_exits_1(runner, tmp_path, fake_pipeline, monkeypa
     class FakeSolverError(Exception):
         pass
 
-    def run_case(case_path, out=None, overrides=None, quiet=False):
+    def run_case(case_path, out=None, overrides=None, quiet=False, **options):
         raise FakeSolverError("Newton diverged at T = 66.2 °C")
 
     fake_pipeline.run_case = run_case

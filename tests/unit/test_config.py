@@ -9,7 +9,7 @@ import yaml
 from pydantic import BaseModel
 
 from lce_cli.config import SCENES, Case, CaseError, case_template, load_case, parse_overrides
-from lce_cli.config.schema import BilayerCase, MicrovalveCase, WrinklingCase
+from lce_cli.config.schema import BilayerCase, MicrovalveCase, NoContact, WrinklingCase
 
 VALVE = {"scene": "microvalve"}
 
@@ -467,7 +467,7 @@ def test_template_shows_every_key_with_a_comment(scene):
     template = case_template(scene)
     case = load_case({"scene": scene})
     for name, value in case:
-        if value is None:
+        if value is None or isinstance(value, NoContact):  # nothing the user could set
             assert f"\n{name}:" not in template
             continue
         assert f"\n{name}:" in template
@@ -488,3 +488,178 @@ def test_template_shows_units():
 def test_template_for_unknown_scene():
     with pytest.raises(CaseError, match="did you mean 'bilayer'"):
         case_template("bilayr")
+
+
+# ---------------------------------------------------------------- issue 14: inputs that crashed
+
+
+def test_exponent_floats_are_numbers_as_in_yaml_1_2(tmp_path):
+    path = tmp_path / "c.yaml"
+    path.write_text("scene: cuboid\nlce: {director: [1e-3, 0, 1], E: 6e4}\n")
+    case = load_case(path)
+    assert case.lce.E == 6e4
+    expected = [1e-3 / math.hypot(1e-3, 1.0), 0.0, 1.0 / math.hypot(1e-3, 1.0)]
+    assert case.lce.director == pytest.approx(expected, rel=1e-15)
+
+
+@pytest.mark.parametrize("value", ["1e400", ".inf", "-.inf", ".nan", "'1e400 Pa'"])
+def test_non_finite_moduli_are_refused(value):
+    message = case_error({"scene": "cuboid"}, [f"lce.E={value}"])
+    assert message.startswith("lce.E: ") and ("finite" in message or "largest" in message)
+
+
+@pytest.mark.parametrize("key", ["lce.alpha", "lce.beta", "analysis.rtol", "lce.nu"])
+def test_non_finite_plain_numbers_are_refused(key):
+    assert "not a finite number" in case_error({"scene": "cuboid"}, [f"{key}=.nan"])
+
+
+def test_nan_director_is_not_called_zero_length():
+    message = case_error({"scene": "cuboid"}, ["lce.director=[.nan, 0, 1]"])
+    assert "not a finite number" in message and "zero length" not in message
+
+
+def test_tiny_and_huge_directors_are_directions():
+    assert load_case({"scene": "cuboid"}, ["lce.director=[1e-200, 0, 0]"]).lce.director == [
+        1.0, 0.0, 0.0]
+    assert load_case({"scene": "cuboid"}, ["lce.director=[0, 1e300, 1e300]"]).lce.director == (
+        pytest.approx([0.0, 2**-0.5, 2**-0.5], rel=1e-15))
+
+
+@pytest.mark.parametrize("scene", ["cuboid", "wrinkling", "bilayer"])
+@pytest.mark.parametrize("contact", [{"enabled": True}, {"gap": "1 mm"}])
+def test_contact_is_refused_where_there_are_no_walls(scene, contact):
+    message = case_error({"scene": scene, "contact": contact})
+    assert message.startswith("contact.") and "remove the contact section" in message
+
+
+def test_contact_disabled_is_accepted_without_walls():
+    assert load_case({"scene": "cuboid", "contact": {"enabled": False}}).contact.enabled is False
+
+
+def test_steps_above_the_step_limit_are_refused():
+    message = case_error({"scene": "cuboid"}, ["temperature.steps=5000"])
+    assert message.startswith("temperature.steps: 5000") and "analysis.max_steps (500)" in message
+    assert load_case({"scene": "cuboid"}, ["temperature.steps=500"]).temperature.steps == 500
+
+
+def test_additive_stretch_through_zero_is_refused_naming_the_temperature():
+    from lce_cli.material.thermo import order_stretch
+
+    alpha, beta, T_NI, reference = 0.26, 5.0, 80.5, 30.0
+    message = case_error({"scene": "cuboid"}, ["lce.convention=additive", f"lce.beta={beta}"])
+    assert message.startswith("lce.convention: ")
+    vanishing = float(message.split("reaches zero at ")[1].split(" °C")[0])
+    # at the reported temperature the along-director stretch 1 + r(T) - r(T_ref) is ~0
+    stretch = 1.0 + order_stretch(vanishing, alpha, beta, T_NI) - order_stretch(
+        reference, alpha, beta, T_NI)
+    slope = beta * alpha / T_NI * (1 - vanishing / T_NI) ** (alpha - 1)
+    assert abs(stretch) <= slope * 0.01  # within the 4 digits printed
+    # the same beta is fine multiplicatively, and a cooling programme is fine additively
+    load_case({"scene": "cuboid"}, [f"lce.beta={beta}"])
+    load_case({"scene": "cuboid"}, ["lce.convention=additive", f"lce.beta={beta}",
+                                    "temperature.final=10"])
+
+
+def test_additive_stretch_that_stays_positive_is_accepted():
+    case = load_case({"scene": "microvalve"}, ["lce.convention=additive"])
+    assert case.lce.convention == "additive"
+
+
+def test_temperatures_both_above_transition_do_nothing_and_are_refused():
+    message = case_error({"scene": "cuboid"}, ["temperature.reference=303.15"])
+    assert message.startswith("temperature.final: ") and "kelvin" in message
+    assert "nothing would happen" in case_error({"scene": "cuboid"}, ["lce.T_NI=20"])
+
+
+def test_kelvin_looking_numbers_and_low_transition_warn():
+    case = load_case({"scene": "cuboid"}, ["temperature.final=353.15"])
+    assert any("temperature.final" in w and "'353.15 K'" in w for w in case.warnings)
+    assert not load_case({"scene": "cuboid"}, ["temperature.final='353.15 K'"]).warnings
+    cooling = load_case({"scene": "cuboid"}, ["lce.T_NI=20", "temperature.final=10"])
+    assert any(w.startswith("lce.T_NI: ") for w in cooling.warnings)
+    assert not load_case({"scene": "cuboid"}).warnings
+
+
+@pytest.mark.parametrize("overrides", [["substrate.ratio=1"], ["substrate.ratio=0.5"]])
+def test_wrinkling_film_thicker_than_substrate(overrides):
+    assert case_error({"scene": "wrinkling"}, overrides).startswith("substrate.ratio: ")
+
+
+def test_bilayer_film_thicker_than_plate():
+    assert case_error({"scene": "bilayer"}, ["film.thickness=1mm"]).startswith("film.thickness: ")
+
+
+def test_transition_temperature_must_be_positive_celsius():
+    assert case_error({"scene": "cuboid"}, ["lce.T_NI=0"]).startswith("lce.T_NI: ")
+
+
+def test_alias_bomb_is_refused(tmp_path):
+    lines = ["scene: cuboid", "a0: &a0 [x, x, x, x, x, x, x, x, x]"]
+    lines += [f"a{i}: &a{i} [{', '.join([f'*a{i - 1}'] * 9)}]" for i in range(1, 12)]
+    path = tmp_path / "bomb.yaml"
+    path.write_text("\n".join(lines) + "\n")
+    assert "alias" in case_error(path)
+
+
+def test_deep_nesting_and_huge_integers_are_refused(tmp_path):
+    deep = tmp_path / "deep.yaml"
+    deep.write_text("scene: cuboid\nlce: " + "[" * 5000 + "]" * 5000 + "\n")
+    assert case_error(deep).startswith(str(deep))
+    huge = tmp_path / "huge.yaml"
+    huge.write_text("scene: cuboid\nmesh: {refinement: " + "9" * 5000 + "}\n")
+    assert case_error(huge).startswith(str(huge))
+
+
+def test_non_utf8_and_binary_files(tmp_path):
+    latin = tmp_path / "latin.yaml"
+    latin.write_bytes("scene: cuboid\n# température\n".encode("latin-1"))
+    assert "not a UTF-8 text file" in case_error(latin)
+    binary = tmp_path / "binary.yaml"
+    binary.write_bytes(bytes(range(256)))
+    assert case_error(binary).startswith(str(binary))
+
+
+def test_unhashable_yaml_key(tmp_path):
+    path = tmp_path / "key.yaml"
+    path.write_text("scene: cuboid\n? [1, 2]\n: 3\n")
+    assert "key" in case_error(path)
+
+
+# ---------------------------------------------------------------- mesh-size estimate
+
+
+def test_the_estimate_counts_the_unknowns_build_makes():
+    """Unknowns from the scenes' divisions() against the problem the scene really builds."""
+    from lce_cli.config.resources import estimate
+    from lce_cli.scenes import get_scene
+
+    for source in ({"scene": "cuboid"}, {"scene": "microvalve", "model": "plane_stress",
+                                         "mesh": {"refinement": 1}}):
+        case = load_case(source)
+        scene = get_scene(case.scene).build(case)
+        full = scene.problem.assembler.size  # every dof of the mesh, before constraints
+        assert estimate(case).unknowns == pytest.approx(full, rel=0.35)
+        assert estimate(case).unknowns >= scene.problem.size
+
+
+def test_a_mesh_that_cannot_fit_is_refused_naming_estimate_and_limit(monkeypatch):
+    from lce_cli.config import resources
+
+    message = case_error({"scene": "microvalve"}, ["mesh.refinement=1000"])
+    assert message.startswith("mesh.refinement: 1000: an estimated ")
+    assert "GiB" in message and "this machine has" in message
+    case = load_case({"scene": "microvalve"})
+    needed = resources.estimate(case).memory_bytes
+    monkeypatch.setenv(resources.MEMORY_LIMIT_ENV, str(needed * 0.9))
+    assert case_error({"scene": "microvalve"}).startswith("mesh.refinement: 2: ")
+    monkeypatch.setenv(resources.MEMORY_LIMIT_ENV, str(needed * 1.1))
+    assert load_case({"scene": "microvalve"}).mesh.refinement == 2
+
+
+def test_a_long_run_warns(monkeypatch):
+    from lce_cli.config import resources
+
+    monkeypatch.setenv(resources.MEMORY_LIMIT_ENV, str(1e15))
+    case = load_case({"scene": "microvalve"}, ["mesh.refinement=12"])
+    assert any(w.startswith("mesh.refinement: 12 gives an estimated") for w in case.warnings)
+    assert not load_case({"scene": "microvalve"}).warnings

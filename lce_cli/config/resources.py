@@ -1,0 +1,151 @@
+"""How big a case's mesh is, before anything is built: unknowns, memory and time, roughly.
+
+Why: ``mesh.refinement: 1000`` is a valid integer, and without this the run builds arrays
+until NumPy fails to allocate tens of GiB (a traceback, minutes later). The element counts come
+from each scene's own ``divisions(case)`` (pure functions of the case), so the estimate cannot
+drift from what ``build`` makes; the cost model is a fit to the measured figures of
+docs/internals.md (peak memory and factorization time of the sparse direct solvers on the
+3D beam meshes), deliberately on the generous side: it refuses only what cannot fit.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+# Memory per unknown of a sparse direct factorization (fill included), and a fixed base for
+# the interpreter and libraries: 3D from the bench (10k dofs 0.56 GB, 49k 2.5 GB, 197k 6.9 GB
+# PARDISO / 12.5 GB SuperLU: 35-64 kB per dof, the upper end taken); 2D fill is ~10x smaller.
+BYTES_PER_DOF = {3: 64e3, 2: 6e3}
+BASE_BYTES = 300e6
+# One factorization of 197k 3D unknowns takes ~25 s (PARDISO, 2 cores); ~n^1.5 fits 8k-197k.
+FACTOR_SECONDS_3D = (197_223, 24.6)
+FACTORIZATIONS_PER_STEP = 6  # Newton, critical points and stability; the default valve: ~5
+WARN_SECONDS = 300.0  # "a few minutes of work"
+MEMORY_LIMIT_ENV = "LCE_MEMORY_LIMIT"  # bytes; overrides the machine's (for clusters, tests)
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """The largest problem a case solves: elements, unknowns, peak bytes, seconds."""
+
+    dimension: int
+    elements: int
+    unknowns: int
+    memory_bytes: float
+    seconds: float
+
+
+def _q2_unknowns(counts: list[int], pressures_per_element: int) -> tuple[int, int]:
+    """Elements and unknowns of a Q2/P1disc tensor mesh with ``counts`` elements per axis."""
+    elements = math.prod(counts)
+    nodes = math.prod(2 * n + 1 for n in counts)
+    return elements, len(counts) * nodes + pressures_per_element * elements
+
+
+def element_counts(case: Any) -> tuple[list[int], int]:
+    """Elements per axis of the largest mesh the scene builds, and the pressures per element.
+
+    Calls the scene's ``divisions(case)``; the cuboid's 2k elements a side is its ``build``.
+    """
+    k = case.mesh.refinement
+    three_d = case.model == "3d"
+    if case.scene == "cuboid":
+        n = 2 * k
+        counts = [n, n, n] if three_d else [n, n]
+    elif case.scene == "microvalve":
+        from lce_cli.scenes.microvalve import divisions
+
+        d = divisions(case)  # half length, full width, half height (the quarter model)
+        counts = [d["x"], d["y"], d["z"]] if three_d else [d["x"], d["y"]]
+    elif case.scene == "wrinkling":
+        from lce_cli.scenes.wrinkling import divisions
+
+        d = divisions(case)
+        wavelengths = case.geometry.cell_wavelengths
+        counts = [int(d["x"]) * wavelengths, int(d["film"]) + int(d["substrate"])]
+    elif case.scene == "bilayer":
+        from lce_cli.scenes.bilayer import divisions
+
+        d = divisions(case)
+        counts = [d["x"], d["y"], d["z"] + d["film"]]
+    else:  # a scene without an estimate yet: nothing to refuse
+        counts = [1, 1, 1]
+    return counts, (4 if len(counts) == 3 else 3)
+
+
+def estimate(case: Any) -> Estimate:
+    """Unknowns, peak memory and factorization time of the case's largest problem."""
+    counts, pressures = element_counts(case)
+    elements, unknowns = _q2_unknowns(counts, pressures)
+    dimension = len(counts)
+    size = float(min(unknowns, 10**30))  # beyond any machine; keeps the float math finite
+    memory = BASE_BYTES + BYTES_PER_DOF[dimension] * size
+    n_ref, t_ref = FACTOR_SECONDS_3D
+    per_factorization = t_ref * (size / n_ref) ** 1.5
+    if dimension == 2:  # 2D separators are lines: ~n^1.5 work with a far smaller constant
+        per_factorization /= 30.0
+    seconds = per_factorization * FACTORIZATIONS_PER_STEP * case.temperature.steps
+    return Estimate(dimension, elements, unknowns, memory, seconds)
+
+
+def memory_limit() -> float | None:
+    """Bytes this process may use: $LCE_MEMORY_LIMIT, else the smaller of the machine's
+    physical memory and a cgroup limit (containers); None if unknown."""
+    override = os.environ.get(MEMORY_LIMIT_ENV)
+    if override:
+        try:
+            return float(override)
+        except ValueError:
+            pass
+    limits = []
+    try:
+        limits.append(float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")))
+    except (ValueError, OSError, AttributeError):
+        pass
+    for path in ("/sys/fs/cgroup/memory.max", "/sys/fs/cgroup/memory/memory.limit_in_bytes"):
+        try:
+            text = Path(path).read_text().strip()
+        except OSError:
+            continue
+        if text.isdigit() and int(text) < 1 << 60:
+            limits.append(float(text))
+    return min(limits) if limits else None
+
+
+def _gib(value: float) -> str:
+    return f"{value / 2**30:.3g} GiB"
+
+
+def _duration(seconds: float) -> str:
+    if seconds < 3600:
+        return f"{seconds / 60:.0f} min"
+    if seconds < 86400 * 2:
+        return f"{seconds / 3600:.1f} h"
+    return f"{seconds / 86400:.3g} days"
+
+
+def check_resources(case: Any) -> list[str]:
+    """Refuse a mesh that cannot fit in memory; return a warning if it will take long.
+
+    Raises ``CaseError`` (key ``mesh.refinement``) naming the estimate and the limit.
+    """
+    from lce_cli.config.errors import CaseError
+
+    found = estimate(case)
+    limit = memory_limit()
+    key = "mesh.refinement"
+    if limit is not None and found.memory_bytes > limit:
+        raise CaseError(
+            f"{case.mesh.refinement}: an estimated {found.unknowns:.3g} unknowns "
+            f"({found.elements:.3g} elements) need about {_gib(found.memory_bytes)} to "
+            f"factorize, more than the {_gib(limit)} this machine has; lower mesh.refinement",
+            key=key)
+    if found.seconds > WARN_SECONDS:
+        return [f"{key}: {case.mesh.refinement} gives an estimated {found.unknowns:.3g} "
+                f"unknowns and {_gib(found.memory_bytes)}: roughly {_duration(found.seconds)} "
+                "of work"]
+    return []
