@@ -179,6 +179,14 @@ class FEProblem:
         self.scale = np.concatenate([np.ones(n_free_u), pressure_scale])
         self._pressure_scale = pressure_scale
         self._pattern.set_scaling(self.scale)
+        # The problem's own force scale, max(mu) * V^((d-1)/d) (N in 3D, N/m in 2D): the force
+        # a unit strain of the stiffest material gives over the body's cross-section. ``norm``
+        # measures residuals against it, so Newton's absolute tolerance is relative to the
+        # problem and a 100 nm cube converges as tightly as a 1 m one.
+        volume = float(assembler.dx.sum())
+        self.force_scale = float(self._mu.max()) * volume ** ((assembler.dim - 1) / assembler.dim)
+        if not (np.isfinite(self.force_scale) and self.force_scale > 0.0):
+            self.force_scale = 1.0
         self.timing = {"assembly": 0.0, "residuals": 0, "tangents": 0}
         self._n_u = n_u
         self._fields_cache: tuple[float, ElementFields] | None = None
@@ -217,6 +225,11 @@ class FEProblem:
         return np.zeros(self.size)
 
     # ----------------------------------------------------------- Problem protocol
+    def norm(self, vector: np.ndarray) -> float:
+        """||vector|| / force_scale: residuals are measured relative to the problem's forces
+        (the solvers' optional ``norm``), so every tolerance is dimensionless."""
+        return float(np.linalg.norm(vector)) / self.force_scale
+
     def residual(self, state: np.ndarray, load_parameter: float) -> np.ndarray:
         start = time.perf_counter()
         full = self.full_state(state, load_parameter)

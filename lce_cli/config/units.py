@@ -158,7 +158,23 @@ def parse_positive_quantity(value: Any, kind: QuantityKind) -> float:
     return number
 
 
+# Below a nanometre (a few bond lengths; an LCE's network mesh is several nm) continuum
+# elasticity means nothing, and the mesh coordinates fall to the size of absolute tolerances.
+SMALLEST_LENGTH = 1e-9
+
+
+def parse_length(value: Any, kind: QuantityKind) -> float:
+    """A positive length of at least 1 nm."""
+    number = parse_positive_quantity(value, kind)
+    if number < SMALLEST_LENGTH:
+        raise _fail(f"{value!r} is below 1 nm, where a continuum model does not apply; "
+                    f"give e.g. '{kind.example}'")
+    return number
+
+
 def _quantity_validator(kind: QuantityKind, *, positive: bool) -> BeforeValidator:
+    if kind in (LENGTH, THIN_LENGTH):
+        return BeforeValidator(lambda value: parse_length(value, kind))
     if positive:
         return BeforeValidator(lambda value: parse_positive_quantity(value, kind))
     return BeforeValidator(lambda value: parse_quantity(value, kind))

@@ -14,6 +14,11 @@ the applied loads themselves, so ``rtol`` reads as "residual small compared with
 The first term keeps the test meaningful for problems whose load derivative vanishes (pure
 displacement-free residuals, or a problem solved at fixed load). ``atol`` is a floor for round-off.
 
+Scale: every norm is the problem's own ``norm`` when it has one. :class:`lce_cli.model.FEProblem`
+divides by its force scale (max shear modulus times the body's cross-section), so ``atol`` is
+relative to the problem's forces: an absolute 1e-12 N floor would accept a 1 µm cube's
+residual (forces ~1e-8 N) at 1e-4 of its load, leaving a stretch error of ~3e-5.
+
 Tangent reuse
 -------------
 With ``reuse_tangent`` (the continuation default) the factorization is kept for the next

@@ -663,3 +663,8 @@ def test_a_long_run_warns(monkeypatch):
     case = load_case({"scene": "microvalve"}, ["mesh.refinement=12"])
     assert any(w.startswith("mesh.refinement: 12 gives an estimated") for w in case.warnings)
     assert not load_case({"scene": "microvalve"}).warnings
+
+
+@pytest.mark.parametrize("value", ["1e-12", "0.5 nm", "1e-10 m"])
+def test_lengths_below_a_nanometre_are_refused(value):
+    assert "below 1 nm" in case_error({"scene": "cuboid"}, [f"geometry.size={value}"])
