@@ -181,6 +181,18 @@ class Recorder:
 
         return tqdm.external_write_mode(file=self.progress.fp)
 
+    # -- tables, modes and the output mesh: scenes write through the recorder --------------
+    def write_array(self, name: str, values, attrs=None) -> None:
+        self.writer.write_array(name, values, attrs)
+
+    def write_mode(self, index: int, fields, attrs=None) -> None:
+        self.writer.write_mode(index, fields, attrs)
+
+    def set_mesh(self, points, cells, cell_type: str) -> None:
+        """The output mesh, when the analysis chooses the model (before any step is written)."""
+        self.writer.replace_mesh(points, cells, cell_type)
+        self.scene.points, self.scene.cells, self.scene.cell_type = points, cells, cell_type
+
     # -- interrupts and resume --------------------------------------------------------------
     def stop_if_interrupted(self) -> None:
         """Raise :class:`RunInterrupted` if SIGINT/SIGTERM arrived: called after each recorded

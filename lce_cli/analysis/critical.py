@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from lce_cli.solver.errors import SolverError
+from lce_cli.solver.stability import stability_mass, stability_tangent
 
 
 # ----------------------------------------------------------------------------- sign changes
@@ -135,7 +136,8 @@ class PathStability:
     ``path``: the problem solved along the path (the fully symmetric class), with
     ``initial_state()``.  ``views``: ``{label: view}`` where ``view.stability_tangent(state,
     s)`` / ``view.stability_mass()`` give class ``label``'s pencil at a path state (e.g. a
-    :class:`~lce_cli.scenes.base.SubspacePath`); the fundamental class is ``path`` itself.
+    :class:`~lce_cli.scenes.base.SubspacePath`; a view without them is its own tangent and
+    mass, as the fundamental class, ``path`` itself).
     ``solve(state, s_from, s_to)`` advances the path (load control with cut-back).
     """
 
@@ -160,7 +162,7 @@ class PathStability:
     def eigen(self, label: str, state, s: float) -> tuple[float, np.ndarray]:
         self.eigensolves += 1
         view = self.views[label]
-        return self._lowest(view.stability_tangent(state, s), view.stability_mass(),
+        return self._lowest(stability_tangent(view, state, s), stability_mass(view),
                             self.shift[label])
 
     def predict(self, label: str, state, s: float) -> float:

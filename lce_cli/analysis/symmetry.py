@@ -92,7 +92,8 @@ def kept_planes(planes: Iterable[SymmetryPlane], director: Sequence[float] | Non
         if director is None or director_keeps(plane, director):
             kept.append(plane)
         else:
-            notes.append(f"director {list(np.round(np.asarray(director, float), 6))} breaks the"
+            shown = [round(float(c), 6) for c in np.asarray(director, dtype=float)]
+            notes.append(f"director {shown} breaks the"
                          f" {plane.name} symmetry ({AXES[plane.axis]} = {plane.position:.6g} m):"
                          " the model covers both sides of it")
     return kept, notes

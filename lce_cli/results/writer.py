@@ -283,6 +283,23 @@ class ResultsWriter:
         self._n_steps = index + 1
         self._file.flush()
 
+    def replace_mesh(self, points: np.ndarray, cells: np.ndarray, cell_type: str) -> None:
+        """Replace ``mesh/`` before any step or mode is written: a scene whose output model is
+        chosen by its own analysis (the microvalve's post-buckling model depends on which
+        symmetry class buckles first) sets it once it knows."""
+        if self.resumed and self._file["mesh/points"].shape == np.shape(points):
+            return  # resuming: the stored mesh is this case's (the same case, the same mesh)
+        if self._n_steps or len(self._modes):
+            raise RuntimeError("replace_mesh: steps or modes were written on the old mesh")
+        points, cells = np.asarray(points, dtype=float), np.asarray(cells)
+        mesh = self._file["mesh"]
+        del mesh["points"], mesh["cells"]
+        mesh.create_dataset("points", data=points).attrs["units"] = "m"
+        mesh.create_dataset("cells", data=cells.astype(np.int64)).attrs["units"] = "1"
+        mesh["cells"].attrs["cell_type"] = cell_type
+        self.n_points, self.n_cells, self.dimension = len(points), len(cells), points.shape[1]
+        self._file.flush()
+
     # -- modes and tables ------------------------------------------------------------------
     def write_mode(
         self,

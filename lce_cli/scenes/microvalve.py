@@ -1,33 +1,38 @@
 """Microvalve (paper Figs. 2-3): a clamped LCE beam heated until it buckles into a channel wall.
 
-Geometry: length L along x between the clamps, width b along y (the channel's direction: the
-beam buckles across it), height H along z (the director).  Heating shortens the beam along the
-director and lengthens it across, so the clamps compress it along x until it buckles sideways.
+Geometry: length L along x between the clamps, width b along y (across the channel), height H
+along z.  With the director along the height, heating shortens the beam along the director and
+lengthens it across, so the clamps compress it along x until it buckles: sideways (across the
+width) when b < H, along the height when H < b.
 
-Modelling no more than the scene needs (each reduction is exact for the quantity it serves):
+A declaration, driven by :mod:`lce_cli.analysis`:
 
-* Mid-span symmetry (x = L/2: u_x = 0) and mid-height symmetry (z = H/2: u_z = 0, 3D only)
-  hold on the fundamental path and for the first (sideways, symmetric about mid-span) mode.
-* The fundamental path is also symmetric about the mid-width plane y = b/2, while the sideways
-  mode is antisymmetric about it.  At a y-symmetric state the tangent splits exactly into the
-  symmetric and antisymmetric blocks, so the path is solved on the half width with symmetric
-  conditions (u_y = 0 on y = b/2) and the stability eigenproblem is posed on the same half
-  width with antisymmetric conditions (u_x = u_z = 0 there).  Newton then cannot drift into the
-  mode through round-off (the trap of a perfect full model, where the lowest eigenvalue is
-  ~1e-10 near the critical point), and each eigen-solve costs half.
-* Post-buckling and contact break the y-symmetry: they are solved on the full width (still
-  with the two other symmetries), with the first mode mirrored onto it as a geometric
-  imperfection of amplitude A0 = imperfection x b (the paper's route, A0/b = 2.5e-3).
+* **Symmetry planes** (data): mid-span x = L/2, mid-width y = b/2 and, in 3D, mid-height
+  z = H/2.  A plane the director breaks (a tilted director) is dropped with a note, and the
+  model then covers both sides of it.  The heating path is solved on the part of the beam the
+  kept planes cut out, in the fully symmetric class; stability is asked in every parity class
+  (2^k of them: sideways, along_height, antisymmetric about mid-span, twist, ...), and
+  ``T_critical`` is the first crossing over all of them (``critical_mode`` names the class).
+* **Post-buckling** runs on the model that keeps only the planes the critical mode is
+  symmetric about, with the mode mirrored onto it as the paper's imperfection (A0 =
+  imperfection x the section's thickness along the mode: the width for the sideways mode)
+  and a verified branch switch at T_critical; load control hands over to pseudo-arclength
+  at a limit point, the followed branch's inertia is watched for a secondary bifurcation
+  (``T_secondary``), contact onset and lift-off are events.
+* **Checks**: the branch switch found a stable buckled branch, the buckled amplitude exceeds
+  the imperfection, the penetration is a small part of the gap, the followed branch stayed
+  stable, the path reached T_final.  Any failed check makes the run ``warning``.
 * `model: plane_stress` is the length-width plane with the incompressible thickness stretch
   eliminated exactly; the director is then the plane's normal.
 
-Critical temperatures reported: `T_critical_euler` (clamped Euler strut with the case's
-convention: eps_c = pi^2 b^2 / (3 L^2), eps the across-director eigen-strain),
-`T_critical_linear` (linearised buckling about the reference state), `T_critical` (the lowest
-eigenvalue of the antisymmetric tangent block crossing zero along the path, refined by a
-secant iteration to a quarter of `analysis.critical_tolerance`), with
-`T_critical_error_estimate` from the same calculation on the mesh of refinement k - 1
-(Richardson with the observed order `ORDER_GRADED`).
+References: ``T_critical_euler`` is the clamped Euler strut eps_c = pi^2 t^2 / (3 L^2) in the
+critical mode's direction (t = b sideways, H along the height; the paper's 66.1 degC with the
+additive convention), ``T_critical_euler_current_section`` the same with the section thickness
+stretched by the eigen-stretch at that temperature.  ``T_critical_linear`` is linearised
+buckling about the reference state (the lowest over the classes), ``T_critical`` the path's
+crossing refined to a quarter of ``analysis.critical_tolerance``, with
+``T_critical_error_estimate`` from the same class on the mesh of refinement k - 1 (Richardson
+with the observed order ``ORDER_GRADED``).
 """
 
 from __future__ import annotations
@@ -38,6 +43,23 @@ import numpy as np
 from scipy.optimize import brentq
 from skfem import MeshHex, MeshQuad
 
+from lce_cli.analysis.checks import Checks
+from lce_cli.analysis.critical import PathStability, first_critical
+from lce_cli.analysis.postbuckling import (
+    Events,
+    InertiaWatch,
+    follow_through,
+    locate_secondary,
+    switch_branch,
+)
+from lce_cli.analysis.symmetry import (
+    ParityClass,
+    SymmetryPlane,
+    class_fixed_dofs,
+    kept_planes,
+    mirror_field,
+    parity_classes,
+)
 from lce_cli.forms.mixed import MixedAssembler
 from lce_cli.model import (
     Constraints,
@@ -61,6 +83,18 @@ from lce_cli.scenes.base import (
 # error estimate (at refinement 2 it predicts 0.0069 K against the measured 0.0068 K)
 ORDER_GRADED = 2.3
 
+# modes named by the planes they are antisymmetric about
+COMBINED_MODES = {
+    frozenset({"midwidth", "midheight"}): "twist",
+    frozenset({"midspan", "midwidth"}): "sideways_antisymmetric_midspan",
+    frozenset({"midspan", "midheight"}): "along_height_antisymmetric_midspan",
+    frozenset({"midspan", "midwidth", "midheight"}): "twist_antisymmetric_midspan",
+}
+# the displacement component a mode deflects (its direction) and the section thickness key
+MODE_DIRECTION = {"midwidth": (1, "width"), "midheight": (2, "height")}
+PAPER = {"convention": "additive", "T_critical_euler": 66.1, "T_critical_linear": 66.6,
+         "T_critical": 67.0}
+
 
 # ----------------------------------------------------------------------------- geometry
 def graded_nodes(length: float, elements: int, grading: float) -> np.ndarray:
@@ -80,16 +114,83 @@ def divisions(case) -> dict[str, int]:
     return {"x": 8 * k, "y": 2 * k, "z": 2 * k}
 
 
-def _mesh(case, half_width: bool, counts: dict[str, int] | None = None):
+def symmetry_planes(case) -> list[SymmetryPlane]:
     g = case.geometry
-    counts = counts or divisions(case)
-    x = graded_nodes(g.length / 2, counts["x"], case.mesh.grading)
-    ny = counts["y"] // 2 if half_width else counts["y"]
-    y = np.linspace(0.0, g.width / 2 if half_width else g.width, max(ny, 1) + 1)
-    if case.model != "3d":
-        return MeshQuad.init_tensor(x, y)
-    z = np.linspace(0.0, g.height / 2, counts["z"] + 1)
-    return MeshHex.init_tensor(x, y, z)
+    planes = [SymmetryPlane("midspan", 0, g.length / 2, "antisymmetric_midspan"),
+              SymmetryPlane("midwidth", 1, g.width / 2, "sideways")]
+    if case.model == "3d":
+        planes.append(SymmetryPlane("midheight", 2, g.height / 2, "along_height"))
+    return planes
+
+
+class BeamModel:
+    """The part of the beam that a set of kept symmetry planes cuts out, and its problems.
+
+    Each kept plane halves the extent across it (the lower half: x <= L/2, y <= b/2,
+    z <= H/2); a dropped plane leaves the whole extent.  Problems on the model differ only in
+    their constraints (the clamp plus a parity class's plane conditions) and walls, so a
+    state of one is a state of all (``tangent_at_full``).
+    """
+
+    def __init__(self, case, planes: list[SymmetryPlane], counts: dict[str, int] | None = None,
+                 load=None, mesh=None):
+        self.case, self.planes = case, list(planes)
+        self.load = load or thermal_load(case)
+        self.names = {p.name for p in self.planes}
+        self.mesh = mesh if mesh is not None else self._mesh(counts or divisions(case))
+        self.assembler = MixedAssembler(self.mesh, case.model)
+        self.dim = self.assembler.dim
+        self.tolerance = 1e-9 * case.geometry.length
+
+    def _mesh(self, counts):
+        g, grading = self.case.geometry, self.case.mesh.grading
+        half = graded_nodes(g.length / 2, counts["x"], grading)
+        x = half if "midspan" in self.names else np.concatenate(
+            [half, g.length - half[-2::-1]])
+        ny = counts["y"] // 2 if "midwidth" in self.names else counts["y"]
+        y = np.linspace(0.0, g.width / 2 if "midwidth" in self.names else g.width,
+                        max(ny, 1) + 1)
+        if self.case.model != "3d":
+            return MeshQuad.init_tensor(x, y)
+        nz = counts["z"] if "midheight" in self.names else 2 * counts["z"]
+        z = np.linspace(0.0, g.height / 2 if "midheight" in self.names else g.height, nz + 1)
+        return MeshHex.init_tensor(x, y, z)
+
+    def classes(self) -> list[ParityClass]:
+        return parity_classes(self.planes, COMBINED_MODES)
+
+    def _clamp_dofs(self) -> np.ndarray:
+        g, dim, x = self.case.geometry, self.dim, self.assembler.basis.doflocs
+        free_height = self.case.clamp == "free_height" and dim == 3
+        components = [0, 1] if free_height else list(range(dim))
+        ends = np.abs(x[0]) < self.tolerance
+        if "midspan" not in self.names:
+            ends |= np.abs(x[0] - g.length) < self.tolerance
+        nodes = np.flatnonzero(ends)
+        fixed = [(dim * nodes[:, None] + np.asarray(components)[None, :]).ravel()]
+        if free_height and "midheight" not in self.names:
+            # the ends slide along the height: fix the height translation at mid-height
+            line = nodes[np.abs(x[2, nodes] - g.height / 2) < self.tolerance]
+            if line.size == 0:
+                line = nodes[[np.argmin(np.abs(x[2, nodes] - g.height / 2))]]
+            fixed.append(dim * line + 2)
+        return np.concatenate(fixed)
+
+    def problem(self, parity_class: ParityClass | None = None, walls=None) -> FEProblem:
+        parity_class = parity_class or self.classes()[0]
+        fixed = np.unique(np.concatenate([
+            self._clamp_dofs(),
+            class_fixed_dofs(self.assembler.basis.doflocs, self.dim, parity_class,
+                             self.tolerance)]))
+        lce = self.case.lce
+        region = Region("lce", np.arange(self.mesh.nelements), shear_modulus(lce.E, lce.nu),
+                        inverse_bulk_modulus(lce.E, lce.nu))
+        return FEProblem(self.assembler, [region], self.load,
+                         Constraints(self.assembler.n_u, fixed), extra_terms=walls)
+
+    def imperfect(self, vertex_displacement: np.ndarray, amplitude: float) -> BeamModel:
+        mesh = type(self.mesh)(self.mesh.p + amplitude * vertex_displacement.T, self.mesh.t)
+        return BeamModel(self.case, self.planes, load=self.load, mesh=mesh)
 
 
 def _check_model(case) -> None:
@@ -105,179 +206,105 @@ def _check_model(case) -> None:
                             key="lce.director")
 
 
-# ----------------------------------------------------------------------------- problems
-def _problem(case, mesh, kind: str, load=None, walls=None) -> FEProblem:
-    """``kind``: 'symmetric' / 'antisymmetric' (half width) or 'full' (full width)."""
-    g = case.geometry
-    assembler = MixedAssembler(mesh, case.model)
-    dim = assembler.dim
-    x = assembler.basis.doflocs
-    tol = 1e-9 * g.length
-
-    def dofs(mask, components):
-        nodes = np.flatnonzero(mask)
-        return (dim * nodes[:, None] + np.asarray(components)[None, :]).ravel()
-
-    clamp_components = [0, 1] if (case.clamp == "free_height" and dim == 3) else list(range(dim))
-    fixed = [dofs(x[0] < tol, clamp_components), dofs(np.abs(x[0] - g.length / 2) < tol, [0])]
-    if dim == 3:
-        fixed.append(dofs(np.abs(x[2] - g.height / 2) < tol, [2]))
-    mid_width = np.abs(x[1] - g.width / 2) < tol
-    if kind == "symmetric":
-        fixed.append(dofs(mid_width, [1]))
-    elif kind == "antisymmetric":
-        fixed.append(dofs(mid_width, [c for c in range(dim) if c != 1]))
-    fixed = np.unique(np.concatenate(fixed))
-    region = Region("lce", np.arange(mesh.nelements), shear_modulus(case.lce.E, case.lce.nu),
-                    inverse_bulk_modulus(case.lce.E, case.lce.nu))
-    return FEProblem(assembler, [region], load or thermal_load(case),
-                     Constraints(assembler.n_u, fixed), extra_terms=walls)
-
-
-def SymmetricPath(symmetric: FEProblem, antisymmetric: FEProblem) -> SubspacePath:
-    """The fundamental path on the y-symmetric half, stability on the antisymmetric half."""
-    return SubspacePath(symmetric, antisymmetric)
-
-
 # ----------------------------------------------------------------------------- analytic
-def euler_critical_temperature(case, load=None) -> float:
-    """Clamped-clamped Euler strut: eps_c = pi^2 b^2 / (3 L^2) in the across-director
-    eigen-strain of the case's convention (additive: the paper's 66.1 degC)."""
+def euler_strain(case, thickness: float | None = None) -> float:
+    """Critical compressive strain of the clamped Euler strut, pi^2 t^2 / (3 L^2) (t: the
+    width unless given)."""
+    t = case.geometry.width if thickness is None else thickness
+    return math.pi**2 * t**2 / (3.0 * case.geometry.length**2)
+
+
+def axial_strain(load, load_parameter: float) -> float:
+    """The compressive eigen-strain along the beam (x) that the clamps hold: 1 - G_xx
+    (multiplicative: the stretch ratio; additive: the accumulated difference)."""
+    return float(load.eigen_stretch_at(load_parameter)[0, 0] - 1.0)
+
+
+def euler_critical_temperature(case, load=None, direction: str = "midwidth",
+                               current_section: bool = False) -> float:
+    """Temperature where the clamps' eigen-strain along x reaches the clamped Euler strain of
+    the mode deflecting across the section's ``width`` (sideways) or ``height``; with
+    ``current_section`` the thickness is stretched by the eigen-stretch (the height shrinks on
+    heating when the director is along it).  NaN if it is not reached by T_final."""
     load = load or thermal_load(case)
-    strain_critical = euler_strain(case)
-    s_star = brentq(lambda s: load.eigen_strain_across(s) - strain_critical, 0.0, 1.0)
-    return load.temperature_at(s_star)
+    component, key = MODE_DIRECTION.get(direction, (1, "width"))
+    thickness = getattr(case.geometry, key)
+
+    def excess(s):
+        t = thickness * (load.eigen_stretch_at(s)[component, component] if current_section
+                         else 1.0)
+        return axial_strain(load, s) - euler_strain(case, t)
+
+    if not excess(0.0) < 0.0 < excess(1.0):
+        return math.nan
+    return load.temperature_at(brentq(excess, 0.0, 1.0, xtol=1e-14))
 
 
 def elastica_deflection(case, load, load_parameter: float, strain_critical: float) -> float:
     """Midspan deflection of the clamped elastica, delta = (2L/pi) sqrt(eps - eps_c)."""
-    eps = load.eigen_strain_across(load_parameter)
+    eps = axial_strain(load, load_parameter)
     return 2 * case.geometry.length / math.pi * math.sqrt(max(eps - strain_critical, 0.0))
 
 
 # ----------------------------------------------------------------------------- stability
-def critical_point(case, counts=None, load=None) -> dict:
-    """T_critical_linear and T_critical (refined) on the y-symmetric half model.
-
-    Cost control: linearised buckling about the reference state (one factorization and an
-    Arnoldi solve) predicts s_lin; the path goes there in one load step (the fundamental path
-    is nearly linear) and a secant iteration on the lowest eigenvalue of the antisymmetric
-    block, started from the reference state, converges in two or three more Newton solves
-    and eigen-solves.  If it strays, a bracket with Illinois refinement takes over.
-    """
+def _stage(case, model: BeamModel, labels: list[str] | None = None):
+    """The path problem and the class views of the model (all classes, or those named)."""
     from lce_cli.solver.continuation import load_control
+    from lce_cli.solver.newton import newton
     from lce_cli.solver.stability import linear_buckling, lowest_eigenpairs
 
-    load = load or thermal_load(case)
-    mesh = _mesh(case, half_width=True, counts=counts)
-    symmetric = _problem(case, mesh, "symmetric", load)
-    antisymmetric = _problem(case, mesh, "antisymmetric", load)
-    path = SymmetricPath(symmetric, antisymmetric)
+    classes = model.classes()
+    path = model.problem(classes[0])
+    views = {}
+    for parity_class in classes:
+        if labels is not None and parity_class.label not in labels:
+            continue
+        views[parity_class.label] = path if parity_class.is_fundamental else SubspacePath(
+            path, model.problem(parity_class))
     options = newton_options(case)
-    counters = {"solves": 0, "eigensolves": 0}
-    state0 = path.initial_state()
-    linear = linear_buckling(path, state0, 0.0)
-    counters["eigensolves"] += 1
-    s_lin = linear.load_parameter
-    result = {"T_critical_linear": load.temperature_at(s_lin) if s_lin <= 1 else math.nan,
-              "s_linear": s_lin, "problems": [symmetric, antisymmetric],
-              "dofs": symmetric.size, "cells": mesh.nelements}
-    if not s_lin <= 1.0:
-        result.update(T_critical=math.nan, s_critical=math.nan, mode=None)
-        return result
 
-    mu_scale = {"shift": None}
+    def solve(state, s_from, s_to):
+        if s_to == s_from:
+            return newton(path, state, s_to, **options).state
+        return load_control(path, state, s_from, s_to, initial_step=abs(s_to - s_from),
+                            min_step=case.analysis.min_step, newton_options=options,
+                            keep_states=False).final_state
 
-    def mu_at(state, s):
-        counters["eigensolves"] += 1
-        values, vectors = lowest_eigenpairs(path.stability_tangent(state, s),
-                                            path.stability_mass(), 1, mu_scale["shift"])
+    def lowest(tangent, mass, shift):
+        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift)
         return float(values[0]), vectors[:, 0]
 
-    def solve_to(state, s_from, s_to):
-        run = load_control(path, state, s_from, s_to, initial_step=abs(s_to - s_from),
-                           min_step=case.analysis.min_step, newton_options=options,
-                           keep_states=False)
-        counters["solves"] += run.steps + 1
-        return run.final_state
+    stage = PathStability(path, views, solve, lambda x, s: newton(path, x, s, **options).state,
+                          lowest, lambda view, x, s: linear_buckling(view, x, s).load_parameter)
+    return stage, {c.label: c for c in classes}
 
-    T_guess = load.temperature_at(s_lin)
+
+def critical_point(case, counts=None, load=None, labels: list[str] | None = None) -> dict:
+    """T_critical over the parity classes of the director-kept planes (or the ``labels``)."""
+    load = load or thermal_load(case)
+    planes, notes = kept_planes(symmetry_planes(case), case.lce.director)
+    model = BeamModel(case, planes, counts, load)
+    stage, classes = _stage(case, model, labels)
+    T_guess = euler_critical_temperature(case, load)
+    T_guess = T_guess if math.isfinite(T_guess) else 0.5 * (load.T_reference + load.T_final)
     ds_dT = abs(load.load_parameter_at(min(T_guess + 0.01, load.T_NI))
                 - load.load_parameter_at(T_guess - 0.01)) / 0.02
     tolerance = 0.25 * case.analysis.critical_tolerance * ds_dT
-    mu_0, _ = mu_at(state0, 0.0)
-    mu_scale["shift"] = -0.5 * abs(mu_0)  # below every eigenvalue met from here to s_critical
-    point = _secant_critical(path, state0, mu_0, s_lin, tolerance, mu_at, solve_to, options,
-                             counters)
-    if point is None:  # fall back to a bracket and Illinois (robust, a few more solves)
-        point = _bracket_critical(path, state0, s_lin, tolerance, mu_at, solve_to, options,
-                                  counters)
-    if point is None:
-        result.update(T_critical=math.nan, s_critical=math.nan, mode=None)
-        return result
-    s_critical, state, mode = point
-    result.update(T_critical=load.temperature_at(s_critical), s_critical=s_critical, mode=mode,
-                  state=state, antisymmetric=antisymmetric, symmetric=symmetric, **counters)
-    return result
-
-
-def _secant_critical(path, state0, mu_0, s_lin, tolerance, mu_at, solve_to, options, counters):
-    """Secant iteration on mu(s), the lowest eigenvalue of the stability block, started from
-    the reference state and the linearised prediction: mu(s) is smooth and nearly linear
-    (exactly linear in the linearised theory), so two or three Newton solves and eigen-solves
-    reach the tolerance.  Returns (s, state, mode) or None if it leaves [0, 1] or stalls."""
-    from lce_cli.solver.errors import SolverError
-    from lce_cli.solver.newton import newton
-
-    try:
-        state = solve_to(state0, 0.0, s_lin)
-        mu, mode = mu_at(state, s_lin)
-        points = [(0.0, state0, mu_0), (s_lin, state, mu)]
-        for _ in range(8):
-            (s_a, x_a, mu_a), (s_b, x_b, mu_b) = points[-2], points[-1]
-            if mu_b == mu_a:
-                return None
-            s_next = s_b - mu_b * (s_b - s_a) / (mu_b - mu_a)
-            if not 0.0 < s_next <= 1.0:
-                return None
-            if abs(s_next - s_b) < tolerance:
-                return s_next, x_b, mode
-            predictor = x_b + (s_next - s_b) / (s_b - s_a) * (x_b - x_a)
-            x_next = newton(path, predictor, s_next, **options).state
-            counters["solves"] += 1
-            mu_next, mode = mu_at(x_next, s_next)
-            points.append((s_next, x_next, mu_next))
-    except SolverError:
-        return None
-    return None
-
-
-def _bracket_critical(path, state0, s_lin, tolerance, mu_at, solve_to, options, counters):
-    """Bracket the crossing with steps of 3 % of s_lin from 0.97 s_lin, then Illinois."""
-    from lce_cli.solver.stability import locate_critical
-
-    step = 0.03 * s_lin
-    s_a = min(0.97 * s_lin, 1.0)
-    state_a = solve_to(state0, 0.0, s_a)
-    mu_a, _ = mu_at(state_a, s_a)
-    while mu_a <= 0 and s_a > step:  # the nonlinear path buckles earlier than predicted
-        s_new = s_a - step
-        state_a, s_a = solve_to(state_a, s_a, s_new), s_new
-        mu_a, _ = mu_at(state_a, s_a)
-    s_b, state_b, mu_b = s_a, state_a, mu_a
-    while mu_b > 0:
-        if s_b >= 1.0:
-            return None
-        s_a, state_a, mu_a = s_b, state_b, mu_b
-        s_new = min(s_b + step, 1.0)
-        state_b, s_b = solve_to(state_b, s_b, s_new), s_new
-        mu_b, _ = mu_at(state_b, s_b)
-    point = locate_critical(path, [(s_a, state_a), (s_b, state_b)], load_tolerance=tolerance,
-                            newton_options=options, eigenvalues=(mu_a, mu_b),
-                            mass=path.stability_mass())
-    counters["solves"] += point.solves
-    counters["eigensolves"] += point.eigensolves
-    return point.load_parameter, point.state, point.mode
+    result = first_critical(stage, s_max=1.0, tolerance=tolerance)
+    predictions = [c.predicted for c in result.classes.values()]
+    s_linear = min(predictions) if predictions else math.inf
+    return {
+        "T_critical": load.temperature_at(result.load_parameter) if result.found else math.nan,
+        "s_critical": result.load_parameter if result.found else math.nan,
+        "T_critical_linear": load.temperature_at(s_linear) if s_linear <= 1.0 else math.nan,
+        "s_linear": s_linear, "critical_mode": result.label, "mode": result.mode,
+        "state": result.state, "result": result, "classes": classes, "model": model,
+        "views": stage.views, "symmetric": stage.path, "notes": notes,
+        "problems": [stage.path] + [v.stability_problem for v in stage.views.values()
+                                    if isinstance(v, SubspacePath)],
+        "dofs": stage.path.size, "cells": model.mesh.nelements,
+        "solves": result.solves, "eigensolves": result.eigensolves,
+    }
 
 
 def coarser(case) -> tuple[dict[str, int], float]:
@@ -292,26 +319,35 @@ def coarser(case) -> tuple[dict[str, int], float]:
 
 
 # ----------------------------------------------------------------------------- post-buckling
-def mirrored_mode(case, half_problem: FEProblem, mode_state: np.ndarray, load_parameter: float,
-                  full_problem: FEProblem) -> np.ndarray:
-    """The antisymmetric half-width mode mirrored onto the full width: the full displacement
-    vector (n_u) of ``full_problem``; u_y is even about y = b/2, the other components odd."""
-    g = case.geometry
-    half, whole = half_problem.assembler, full_problem.assembler
-    dim = half.dim
-    u_half = half_problem.full_state(mode_state, load_parameter)[: half.n_u].reshape(-1, dim)
-    points = whole.basis.doflocs.T.copy()
-    mirrored = points[:, 1] > g.width / 2 + 1e-12 * g.width
-    source = points.copy()
-    source[mirrored, 1] = g.width - source[mirrored, 1]
-    # exact node matching: the full mesh is the half mesh and its mirror image
-    scale = np.array([g.length, g.width, g.height])[:dim]
-    key_half = {tuple(np.round(p / scale, 9)): i for i, p in enumerate(half.basis.doflocs.T)}
-    index = np.array([key_half[tuple(np.round(p / scale, 9))] for p in source])
-    result = u_half[index].copy()
-    sign = np.where(np.arange(dim) == 1, 1.0, -1.0)
-    result[mirrored] *= sign
-    return result.ravel()
+def mode_direction(parity_class: ParityClass, mode_u: np.ndarray, dim: int) -> int:
+    """The displacement component the mode deflects: y for a mode antisymmetric about the
+    mid-width plane, z about the mid-height plane, else its largest component."""
+    antisymmetric = {p.name for p, parity in zip(parity_class.planes, parity_class.parities,
+                                                 strict=True) if parity < 0}
+    for name in ("midwidth", "midheight"):
+        if name in antisymmetric and MODE_DIRECTION[name][0] < dim:
+            return MODE_DIRECTION[name][0]
+    return int(np.argmax(np.abs(mode_u.reshape(-1, dim)).max(axis=0)))
+
+
+class Amplitude:
+    """The buckling amplitude of a displacement field: the mean deflection of the mid-span
+    section along the mode's direction (for the sideways mode: ``midspan_deflection``), or,
+    for a mode antisymmetric about mid-span (zero there), the deflection at the node where
+    the mode is largest."""
+
+    def __init__(self, case, assembler: MixedAssembler, component: int, mode_u: np.ndarray):
+        x, dim = assembler.basis.doflocs, assembler.dim
+        self.dim, self.component = dim, component
+        g = case.geometry
+        section = np.flatnonzero(np.abs(x[0] - g.length / 2) < 1e-9 * g.length)
+        values = mode_u.reshape(-1, dim)[:, component]
+        self.nodes = section
+        if section.size == 0 or abs(values[section].mean()) < 1e-6 * np.abs(values).max():
+            self.nodes = np.array([int(np.argmax(np.abs(values)))])
+
+    def __call__(self, u_full: np.ndarray) -> float:
+        return float(np.mean(u_full[self.dim * self.nodes + self.component]))
 
 
 def reduced(problem: FEProblem, displacement: np.ndarray) -> np.ndarray:
@@ -323,8 +359,8 @@ def reduced(problem: FEProblem, displacement: np.ndarray) -> np.ndarray:
 
 
 def _walls(case, problem: FEProblem, which: list[str], perfect_mesh):
-    """Penalty walls on the beam's side faces: at y = -gap (toward -y) and y = b + gap.
-    The faces are picked on the perfect mesh (same topology): the imperfection moves them."""
+    """Penalty walls on the beam's side faces present in the model: at y = -gap (toward -y)
+    and y = b + gap.  Faces are picked on the perfect mesh (same topology)."""
     from lce_cli.contact.walls import PenaltyWall, resolve_penalty
 
     g, gap = case.geometry, case.contact.gap
@@ -338,15 +374,13 @@ def _walls(case, problem: FEProblem, which: list[str], perfect_mesh):
         facets, normal, offset = sides[side]
         dim = problem.assembler.dim
         facet_indices = perfect_mesh.facets_satisfying(facets, boundaries_only=True)
+        if len(facet_indices) == 0:
+            continue
         wall = PenaltyWall(basis, facet_indices, normal[:dim], offset, penalty=1.0)
         wall.penalty = resolve_penalty(case.contact.penalty, case.lce.E, wall.element_size)
         wall.side = side
         walls.append(wall)
     return walls
-
-
-def _imperfect_mesh(mesh, vertex_mode: np.ndarray, amplitude: float):
-    return type(mesh)(mesh.p + amplitude * vertex_mode.T, mesh.t)
 
 
 def midspan_deflection(case, problem: FEProblem, full: np.ndarray) -> float:
@@ -365,270 +399,16 @@ def stress_extremes(problem: FEProblem, full: np.ndarray, load_parameter: float)
             "min_axial_stress": float(sigma[0, 0].min())}
 
 
-# ----------------------------------------------------------------------------- the scene
-PAPER = {"T_critical_euler": 66.1, "T_critical_linear": 66.6, "T_critical": 67.0}
-
-
-def build(case) -> Scene:
-    _check_model(case)
-    load = thermal_load(case)
-    full_mesh = _mesh(case, half_width=False)
-    problem = _problem(case, full_mesh, "full", load)
-    points, cells, cell_type = output_mesh(full_mesh)
-    return Scene("microvalve", problem, load, points, cells, cell_type,
-                 info={"full_mesh": full_mesh, "problems": [problem]})
-
-
-def _path_options(case):
-    return dict(initial_step=1.0 / case.temperature.steps, min_step=case.analysis.min_step,
-                max_step=1.0 / case.temperature.steps, newton_options=newton_options(case),
-                keep_states=False, max_steps=case.analysis.max_steps)
-
-
-def _follow(case, problem, callback, stop=None):
-    from lce_cli.solver.continuation import arclength, load_control
-
-    if case.analysis.method == "arclength":
-        return arclength(problem, problem.initial_state(), 0.0, load_end=1.0,
-                         step_size=1.0 / case.temperature.steps, callback=callback, stop=stop,
-                         max_steps=case.analysis.max_steps, rtol=case.analysis.rtol,
-                         atol=case.analysis.atol, keep_states=False)
-    return load_control(problem, problem.initial_state(), 0.0, 1.0, callback=callback, stop=stop,
-                        **_path_options(case))
-
-
-def _follow_buckled(case, problem, callback, critical: dict, mode_u: np.ndarray,
-                    strain_critical: float):
-    """The heating path through the bifurcation onto the buckled branch.
-
-    With a small imperfection the stable buckled branch turns sharply at T_critical, and a
-    load step across it converges to the nearby unstable near-straight equilibrium (deflected
-    against the imperfection).  So the path is followed up to just below the critical load,
-    then the first step beyond it starts from the mode scaled to the elastica amplitude
-    (2L/pi) sqrt(eps - eps_c) (branch switching; with imperfection 0 it is exactly route (b)),
-    and load control continues from there on the buckled branch.
-    """
-    from lce_cli.solver.newton import newton
-
-    s_critical = critical.get("s_critical", math.nan)
-    if not (0.0 < s_critical < 1.0):
-        return _follow(case, problem, callback)
-    from lce_cli.solver.continuation import load_control
-
-    options = _path_options(case)
-    offset = {"steps": 0}
-
-    def shifted(step, s, state, info):
-        callback(step + offset["steps"], s, state, info)
-
-    # stop a quarter step short of the critical point: closer, the imperfect structure's
-    # tangent is nearly singular and Newton wanders (measured: 19 iterations for one step)
-    step = options["initial_step"]
-    below = load_control(problem, problem.initial_state(), 0.0,
-                         max(s_critical - 0.25 * step, 0.5 * s_critical),
-                         callback=shifted, **options)
-    offset["steps"] = below.steps
-    s_next = min(s_critical + 0.25 * step, 1.0)
-    state = below.final_state
-    full = problem.full_state(state, below.load_parameters[-1])
-    current = midspan_deflection(case, problem, full)
-    # mode_u is normalised so that a unit amplitude moves mid-span by `branch` (+-1)
-    amplitude = elastica_deflection(case, problem.load, s_next, strain_critical)
-    predictor = state + (amplitude - case.analysis.branch * current) * reduced(problem, mode_u)
-    solved = newton(problem, predictor, s_next, **options["newton_options"])
-    offset["steps"] += 1
-    callback(offset["steps"], s_next, solved.state, {"iterations": solved.iterations,
-                                                    "step_size": s_next - s_critical})
-    if s_next >= 1.0:
-        return below
-
-    def after_switch(k, s, x, info):
-        if k > 0:  # point 0 is the branch-switched state, recorded above
-            shifted(k, s, x, info)
-
-    if case.analysis.method == "arclength":  # on the buckled branch, through any limit point
-        from lce_cli.solver.continuation import arclength
-
-        return arclength(problem, solved.state, s_next, load_end=1.0, step_size=step,
-                         callback=after_switch, max_steps=case.analysis.max_steps,
-                         rtol=case.analysis.rtol, atol=case.analysis.atol, keep_states=False)
-    return load_control(problem, solved.state, s_next, 1.0, callback=after_switch, **options)
-
-
-def analyse(scene: Scene, case, recorder) -> SceneResult:
-    from lce_cli.solver.newton import newton
-
-    load, g = scene.load, case.geometry
-    quantities: dict[str, float] = {"T_critical_euler": euler_critical_temperature(case, load)}
-    # --- critical temperatures, with a two-mesh error estimate
-    recorder.stage("critical point (symmetric half model)", 0.0)
-    fine = critical_point(case, load=load)
-    recorder.stage("critical point on the coarser mesh (error estimate)", 0.0)
-    coarse_counts, ratio = coarser(case)
-    coarse = critical_point(case, counts=coarse_counts, load=load)
-    scene.info["problems"] += fine["problems"] + coarse["problems"]
-    quantities["T_critical_linear"] = fine["T_critical_linear"]
-    quantities["T_critical"] = fine["T_critical"]
-    quantities["T_critical_coarse"] = coarse["T_critical"]
-    quantities["T_critical_error_estimate"] = abs(fine["T_critical"] - coarse["T_critical"]) / (
-        ratio**ORDER_GRADED - 1.0)
-    stability_cost = {"solves": fine.get("solves", 0), "eigensolves": fine.get("eigensolves", 0),
-                      "dofs": fine["dofs"]}
-    full_mesh = scene.info["full_mesh"]
-    sides = []
-    if case.contact.enabled:
-        sides = ["minus", "plus"] if case.contact.walls == "both" else (
-            ["plus"] if case.analysis.branch > 0 else ["minus"])
-    perfect = scene.problem
-    dim = perfect.assembler.dim
-    if fine["mode"] is None:  # no buckling below the final temperature: perfect path only
-        mode_u = np.zeros(perfect.assembler.n_u)
-    else:
-        mode_u = mirrored_mode(case, fine["antisymmetric"], fine["mode"], fine["s_critical"],
-                               perfect)
-        nodes = perfect.assembler.basis.doflocs
-        midspan = np.flatnonzero(np.abs(nodes[0] - g.length / 2) < 1e-9 * g.length)
-        mode_u *= case.analysis.branch / np.mean(mode_u[dim * midspan + 1])
-    vertex_mode = mode_u.reshape(-1, dim)[perfect.assembler.basis.nodal_dofs[0]]
-    if fine["mode"] is not None:
-        recorder.writer.write_mode(0, {"displacement": vertex_mode}, {
-            "T_critical": fine["T_critical"], "load_parameter": fine["s_critical"],
-            "normalisation": "mean midspan u_y = branch (+-1)"})
-    amplitude = case.analysis.imperfection * g.width
-    imperfect = _imperfect_mesh(full_mesh, vertex_mode, amplitude)
-
-    # --- the free path first (no walls), to report with- and without-contact deflections
-    strain_critical = (load.eigen_strain_across(fine["s_critical"])
-                       if fine["mode"] is not None else math.inf)
-    free_curve: list[tuple[float, float]] = []
-    touch: dict = {"last": None, "bracket": None}
-    if sides:
-        free = _problem(case, imperfect, "full", load)
-        scene.info["problems"].append(free)
-        free_walls = _walls(case, free, sides, full_mesh)  # measure only: not in the problem
-
-        def free_clearance(full, s):
-            return min(float(w.gap(full[: free.assembler.n_u], s).min()) for w in free_walls)
-
-        def free_callback(step, s, state, info):
-            recorder.stage(f"path without the wall: T={load.temperature_at(s):.2f} degC", s)
-            full = free.full_state(state, s)
-            free_curve.append((load.temperature_at(s), midspan_deflection(case, free, full)))
-            point = (s, state.copy(), free_clearance(full, s))
-            if touch["bracket"] is None and point[2] < 0 and touch["last"] is not None:
-                touch["bracket"] = (touch["last"], point)
-            touch["last"] = point
-
-        _follow_buckled(case, free, free_callback, fine, mode_u, strain_critical)
-        recorder.writer.write_array("free_path/temperature", np.array([c[0] for c in free_curve]))
-        recorder.writer.write_array("free_path/midspan_deflection",
-                                    np.array([c[1] for c in free_curve]))
-
-    # --- the path with contact
-    problem = _problem(case, imperfect, "full", load)
-    walls = _walls(case, problem, sides, full_mesh)
-    problem.extra_terms.extend(walls)
-    scene.info["problems"].append(problem)
-    track = {"peak_von_mises": 0.0, "min_axial_stress": 0.0}
-
-    def clearance(full, s):
-        return min((float(w.gap(full[: problem.assembler.n_u], s).min()) for w in walls),
-                   default=math.inf)
-
-    def callback(step, s, state, info):
-        full = problem.full_state(state, s)
-        T = load.temperature_at(s)
-        values = {"midspan_deflection": midspan_deflection(case, problem, full),
-                  "clearance": clearance(full, s)}
-        if free_curve:
-            temps, defl = np.array(free_curve).T
-            values["midspan_deflection_free"] = float(np.interp(T, temps, defl))
-        values["midspan_deflection_elastica"] = case.analysis.branch * elastica_deflection(
-            case, load, s, strain_critical) if math.isfinite(strain_critical) else 0.0
-        stats = [w.statistics(full, s) for w in walls]
-        values["max_penetration"] = max((st["max_penetration"] for st in stats), default=0.0)
-        values["max_penetration_at_penalty_points"] = max(
-            (st["max_penetration_at_penalty_points"] for st in stats), default=0.0)
-        values["max_contact_pressure"] = max((st["max_contact_pressure"] for st in stats),
-                                             default=0.0)
-        values["contact_force"] = sum(st["contact_force"] for st in stats)
-        values["contact_length"] = _contact_length(case, walls, full, s)
-        values.update(stress_extremes(problem, full, s))
-        track["peak_von_mises"] = max(track["peak_von_mises"], values["max_von_mises"])
-        track["min_axial_stress"] = min(track["min_axial_stress"], values["min_axial_stress"])
-        if values["max_contact_pressure"] > 0:
-            for w in walls:
-                coords, pressure = w.pressure_profile(full, s)
-                if pressure.max() > 0:
-                    recorder.writer.write_array(
-                        f"contact_pressure/step_{recorder.steps}_{w.side}",
-                        np.column_stack([coords, pressure]),
-                        {"temperature": T, "side": w.side, "columns": "X Y [Z] pressure",
-                         "contact_length": values["contact_length"]})
-        recorder.record(step, s, state, values, info, problem=problem)
-        track["values"] = values
-
-    _follow_buckled(case, problem, callback, fine, mode_u, strain_critical)
-    final = track["values"]
-    quantities.update(
-        T_final=load.temperature_at(1.0),
-        max_deflection=final["midspan_deflection"],
-        max_contact_pressure=final["max_contact_pressure"],
-        contact_length=final["contact_length"],
-        max_penetration=final["max_penetration"],
-        max_penetration_at_penalty_points=final["max_penetration_at_penalty_points"],
-        max_von_mises=track["peak_von_mises"],
-        min_axial_stress=track["min_axial_stress"],
-    )
-    if free_curve:
-        quantities["max_deflection_free"] = free_curve[-1][1]
-    # first contact: where the wall-free path's clearance reaches zero (identical to the
-    # contact path until it touches, and smooth there, unlike the penalised clearance)
-    quantities["T_first_contact"] = math.nan
-    if touch["bracket"] is not None:
-        quantities["T_first_contact"] = _refine_contact(
-            free, free_clearance, *touch["bracket"], load, newton, newton_options(case))
-    if sides and quantities["max_penetration"] > 0.02 * case.contact.gap:
-        import warnings
-
-        warnings.warn(f"max_penetration {quantities['max_penetration']:.3g} m exceeds 2 % of the"
-                      " gap: raise contact.penalty", stacklevel=2)
-    units = {name: "degC" for name in quantities if name.startswith("T_")}
-    units.update(max_deflection="m", max_deflection_free="m", max_contact_pressure="Pa",
-                 contact_length="m", max_penetration="m", max_von_mises="Pa",
-                 max_penetration_at_penalty_points="m",
-                 min_axial_stress="Pa", T_critical_error_estimate="K")
-    units = {k: v for k, v in units.items() if k in quantities}
-    reference = {"T_critical_euler": quantities["T_critical_euler"],
-                 "T_critical": quantities["T_critical_euler"],
-                 "T_critical_linear": quantities["T_critical_euler"]}
-    if sides:
-        eps_touch = (euler_strain(case) + (math.pi * case.contact.gap / (2 * g.length)) ** 2)
-        try:
-            s_touch = brentq(lambda s: load.eigen_strain_across(s) - eps_touch, 0.0, 1.0)
-            reference["T_first_contact"] = load.temperature_at(s_touch)
-        except ValueError:
-            pass
-    extra = {"paper": PAPER, "stability_cost": stability_cost,
-             "mesh_divisions": divisions(case), "coarse_divisions": coarse_counts,
-             "imperfection_amplitude": amplitude, "walls": sides,
-             "penalty": [w.penalty for w in walls]}
-    return SceneResult(quantities, units, reference, extra)
-
-
-def euler_strain(case) -> float:
-    """Critical compressive strain of the clamped Euler strut, pi^2 b^2 / (3 L^2)."""
-    return math.pi**2 * case.geometry.width**2 / (3.0 * case.geometry.length**2)
-
-
-def _contact_length(case, walls, full, s) -> float:
-    """Extent D of the contact along the beam, on the finely sampled reference surface:
-    the model is the half length (mirrored about mid-span) and, in 3D, the half height, so
-    D = 2 x (contact length) in 2D and 2 x (contact area) / (H/2) in 3D (the mean over z)."""
+def _contact_length(case, walls, full, s, model: BeamModel) -> float:
+    """Extent D of the contact along the beam, on the finely sampled reference surface: the
+    model's contact measure, mirrored about mid-span if the model is the half length, and in
+    3D divided by the height the model covers (the mean over z)."""
     measure = sum(w.statistics(full, s)["contact_measure"] for w in walls)
+    factor = 2.0 if "midspan" in model.names else 1.0
     if case.model != "3d":
-        return 2.0 * measure
-    return 2.0 * measure / (case.geometry.height / 2)
+        return factor * measure
+    covered = case.geometry.height / 2 if "midheight" in model.names else case.geometry.height
+    return factor * measure / covered
 
 
 def _refine_contact(problem, clearance, point_a, point_b, load, newton, options,
@@ -649,3 +429,404 @@ def _refine_contact(problem, clearance, point_a, point_b, load, newton, options,
         else:
             s_b, x_b, c_b = s_new, x_new, c_new
     return load.temperature_at(s_b - c_b * (s_b - s_a) / (c_b - c_a))
+
+
+# ----------------------------------------------------------------------------- the scene
+def build(case) -> Scene:
+    _check_model(case)
+    load = thermal_load(case)
+    planes, _ = kept_planes(symmetry_planes(case), case.lce.director)
+    # the output model until the analysis knows the critical mode: the sideways model
+    display = BeamModel(case, [p for p in planes if p.name != "midwidth"], load=load)
+    problem = display.problem()
+    points, cells, cell_type = output_mesh(display.mesh)
+    return Scene("microvalve", problem, load, points, cells, cell_type,
+                 info={"problems": [problem]})
+
+
+def _path_options(case):
+    return dict(initial_step=1.0 / case.temperature.steps, min_step=case.analysis.min_step,
+                max_step=1.0 / case.temperature.steps, newton_options=newton_options(case),
+                keep_states=False, max_steps=case.analysis.max_steps)
+
+
+class _Solvers:
+    """The case's path solvers bound to its options (load control, arclength, Newton)."""
+
+    def __init__(self, case):
+        from lce_cli.solver import continuation
+        from lce_cli.solver.newton import newton
+
+        self.case, self._continuation, self._newton = case, continuation, newton
+
+    def load_control(self, problem, state, s_from, s_to, callback=None):
+        return self._continuation.load_control(problem, state, s_from, s_to, callback=callback,
+                                               **_path_options(self.case))
+
+    def arclength(self, problem, state, s, callback=None):
+        a = self.case.analysis
+        return self._continuation.arclength(
+            problem, state, s, load_end=1.0, step_size=1.0 / self.case.temperature.steps,
+            callback=callback, max_steps=a.max_steps, rtol=a.rtol, atol=a.atol,
+            keep_states=False)
+
+    def newton(self, problem, guess, s):
+        return self._newton(problem, guess, s, **newton_options(self.case)).state
+
+
+def _lowest_of(problem: FEProblem):
+    """Lowest eigenvalue of the problem's tangent (and its scale at the reference)."""
+    from lce_cli.solver.stability import lowest_eigenpairs
+
+    reference = {}
+
+    def lowest(state, s):
+        if "mu" not in reference:
+            values, _ = lowest_eigenpairs(problem.tangent(problem.initial_state(), 0.0),
+                                          problem.mass(), 1)
+            reference["mu"] = float(values[0])
+        values, _ = lowest_eigenpairs(problem.tangent(state, s), problem.mass(), 1,
+                                      -0.5 * abs(reference["mu"]))
+        return float(values[0]), reference["mu"]
+
+    return lowest
+
+
+def follow_buckled(case, problem: FEProblem, callback, critical: dict, direction_u: np.ndarray,
+                   amplitude: Amplitude, strain_critical: float, events: Events,
+                   solvers: _Solvers) -> dict:
+    """The heating path through the bifurcation onto the verified buckled branch, then to
+    T_final through its events.  Returns the branch switch's report."""
+    load = problem.load
+    s_critical = critical["s_critical"]
+    step = _path_options(case)["initial_step"]
+    record = {"count": 0}
+
+    def counted(step_index, s, state, info):
+        record["count"] += 1
+        callback(record["count"] - 1, s, state, info)
+
+    if not (0.0 < s_critical < 1.0):
+        follow_through(problem, problem.initial_state(), 0.0, 1.0, callback=counted,
+                       load_control=solvers.load_control, arclength=solvers.arclength,
+                       events=events, temperature_at=load.temperature_at)
+        return {"ok": True, "attempts": []}
+    # stop a quarter step short of the critical point: closer, the imperfect structure's
+    # tangent is nearly singular and Newton wanders (measured: 19 iterations for one step)
+    s_below = max(s_critical - 0.25 * step, 0.5 * s_critical)
+    first = solvers.newton(problem, problem.initial_state(), 0.0)
+    counted(0, 0.0, first, {})
+    below = solvers.load_control(problem, first, 0.0, s_below,
+                                 callback=lambda k, s, x, i: counted(k, s, x, i) if k else None)
+    state_below = below.final_state
+    s_above = min(s_critical + 0.25 * step, 1.0)
+    # mode_u moves the amplitude by analysis.branch (+-1): the direction moving it by +1
+    direction = case.analysis.branch * reduced(problem, direction_u)
+
+    def amplitude_of(state):
+        return amplitude(problem.full_state(state, s_above)[: problem.assembler.n_u])
+
+    switch = switch_branch(
+        lambda guess, s: solvers.newton(problem, guess, s), _lowest_of(problem), amplitude_of,
+        state_below, s_below, s_above, direction,
+        lambda s: elastica_deflection(case, load, s, strain_critical), case.analysis.branch)
+    if switch.state is None:
+        from lce_cli.solver.errors import ConvergenceError
+
+        raise ConvergenceError("branch switch: Newton failed on every attempt: "
+                               + "; ".join(switch.attempts))
+    counted(0, switch.load_parameter, switch.state, {"branch_switch": switch.attempts})
+    if switch.load_parameter < 1.0:
+        follow_through(problem, switch.state, switch.load_parameter, 1.0, callback=counted,
+                       load_control=solvers.load_control, arclength=solvers.arclength,
+                       events=events, temperature_at=load.temperature_at)
+    return {"ok": switch.ok, "attempts": switch.attempts, "amplitude": switch.amplitude,
+            "eigenvalue": switch.eigenvalue, "load_parameter": switch.load_parameter}
+
+
+def _quantities_so_far(recorder) -> dict:
+    own = getattr(recorder, "quantities", None)
+    return own if isinstance(own, dict) else {}
+
+
+def analyse(scene: Scene, case, recorder) -> SceneResult:
+    from lce_cli.solver.linear import inertia
+    from lce_cli.solver.newton import newton
+
+    load, g = scene.load, case.geometry
+    checks = Checks()
+    # quantities go into the recorder's dict as they are computed: a failed run keeps them
+    quantities: dict[str, float] = _quantities_so_far(recorder)
+    sides = []
+    if case.contact.enabled:
+        sides = ["minus", "plus"] if case.contact.walls == "both" else (
+            ["plus"] if case.analysis.branch > 0 else ["minus"])
+    if hasattr(recorder, "plan"):
+        recorder.plan([("critical point", 2.0), ("path without the wall", 3.0 if sides else 0.0),
+                       ("path with the wall", 4.0)])
+        recorder.enter("critical point")
+    # --- critical temperatures over every parity class, with a two-mesh error estimate
+    recorder.stage("critical point (all symmetry classes)", 0.0)
+    fine = critical_point(case, load=load)
+    for note in fine["notes"]:
+        checks.note(note)
+    label = fine["critical_mode"]
+    quantities["T_critical_linear"] = fine["T_critical_linear"]
+    quantities["T_critical"] = fine["T_critical"]
+    critical_class = fine["classes"].get(label) if label else None
+    antisymmetric = set() if critical_class is None else {
+        p.name for p, parity in zip(critical_class.planes, critical_class.parities, strict=True)
+        if parity < 0}
+    direction_plane = next((n for n in ("midwidth", "midheight") if n in antisymmetric),
+                           "midwidth")
+    quantities["T_critical_euler"] = euler_critical_temperature(case, load, direction_plane)
+    quantities["T_critical_euler_current_section"] = euler_critical_temperature(
+        case, load, direction_plane, current_section=True)
+    for name in MODE_DIRECTION:
+        if name in {p.name for p in symmetry_planes(case)}:
+            mode = "sideways" if name == "midwidth" else "along_height"
+            quantities[f"T_critical_euler_{mode}"] = euler_critical_temperature(case, load, name)
+    class_values = {}
+    for class_label, info in fine["result"].classes.items():
+        class_values[class_label] = {
+            "T_linear": load.temperature_at(info.predicted) if info.predicted <= 1 else None,
+            "T_crossing": load.temperature_at(info.crossing) if info.crossing <= 1 else None,
+            "eigenvalue_at_critical": info.eigenvalue_at_critical}
+    if label is None:
+        checks.note(f"no instability up to T_final = {load.temperature_at(1.0):.2f} degC: the"
+                    f" lowest eigenvalue of every symmetry class ({', '.join(fine['views'])})"
+                    " stays positive")
+        quantities["T_critical_coarse"] = math.nan
+        quantities["T_critical_error_estimate"] = math.nan
+    else:
+        recorder.stage("critical point on the coarser mesh (error estimate)", 0.0)
+        coarse_counts, ratio = coarser(case)
+        coarse = critical_point(case, counts=coarse_counts, load=load, labels=[label])
+        scene.info["problems"] += coarse["problems"]
+        quantities["T_critical_coarse"] = coarse["T_critical"]
+        quantities["T_critical_error_estimate"] = abs(
+            fine["T_critical"] - coarse["T_critical"]) / (ratio**ORDER_GRADED - 1.0)
+    scene.info["problems"] += fine["problems"]
+    stability_cost = {"solves": fine["solves"], "eigensolves": fine["eigensolves"],
+                      "dofs": fine["dofs"]}
+
+    # --- the post-buckling model: the planes the critical mode is symmetric about
+    path_model: BeamModel = fine["model"]
+    post_planes = [p for p in path_model.planes if p.name not in antisymmetric]
+    if sides and case.contact.walls != "both":
+        post_planes = [p for p in post_planes if p.name != "midwidth"]  # one wall: no mirror
+    perfect = BeamModel(case, post_planes, load=load)
+    dim = perfect.dim
+    points, cells, cell_type = output_mesh(perfect.mesh)
+    if hasattr(recorder, "set_mesh"):
+        recorder.set_mesh(points, cells, cell_type)
+    if label is None:
+        mode_u = np.zeros(perfect.assembler.n_u)
+        component = 1
+    else:
+        source = fine["views"][label]
+        source_problem = getattr(source, "stability_problem", source)
+        half_u = source_problem.full_state(fine["mode"], fine["s_critical"])[
+            : path_model.assembler.n_u].reshape(-1, dim)
+        reflections = [(p, critical_class.parity(p.name)) for p in path_model.planes
+                       if p.name in antisymmetric]
+        mode_u = mirror_field(path_model.assembler.basis.doflocs, half_u,
+                              perfect.assembler.basis.doflocs, reflections, g.length).ravel()
+        component = mode_direction(critical_class, mode_u, dim)
+    amplitude_measure = Amplitude(case, perfect.assembler, component, mode_u)
+    if label is not None:
+        scale = amplitude_measure(mode_u)
+        mode_u *= case.analysis.branch / scale
+    vertex_mode = mode_u.reshape(-1, dim)[perfect.assembler.basis.nodal_dofs[0]]
+    if label is not None:
+        recorder.write_mode(0, {"displacement": vertex_mode}, {
+            "T_critical": fine["T_critical"], "load_parameter": fine["s_critical"],
+            "critical_mode": label, "normalisation": "buckling amplitude = branch (+-1)"})
+    thickness = g.width if component == 1 else g.height if component == 2 else g.width
+    amplitude0 = case.analysis.imperfection * thickness
+    imperfect = perfect.imperfect(vertex_mode, amplitude0)
+    strain_critical = (axial_strain(load, fine["s_critical"]) if label is not None
+                       else math.inf)
+    solvers = _Solvers(case)
+    events = Events()
+
+    # --- the free path first (no walls), to report with- and without-contact deflections
+    free_curve: list[tuple[float, float]] = []
+    touch: dict = {"last": None, "bracket": None}
+    free = None
+    free_walls = []
+    if sides:
+        free = imperfect.problem()
+        scene.info["problems"].append(free)
+        free_walls = _walls(case, free, sides, perfect.mesh)  # measure only
+
+        def free_clearance(full, s):
+            return min((float(w.gap(full[: free.assembler.n_u], s).min()) for w in free_walls),
+                       default=math.inf)
+
+        def free_callback(step, s, state, info):
+            recorder.stage(f"T={load.temperature_at(s):.2f} degC", s)
+            full = free.full_state(state, s)
+            free_curve.append((load.temperature_at(s), midspan_deflection(case, free, full)))
+            point = (s, state.copy(), free_clearance(full, s))
+            if touch["bracket"] is None and point[2] < 0 and touch["last"] is not None:
+                touch["bracket"] = (touch["last"], point)
+            touch["last"] = point
+
+        if hasattr(recorder, "enter"):
+            recorder.enter("path without the wall")
+        free_switch = follow_buckled(case, free, free_callback, fine, mode_u,
+                                     amplitude_measure, strain_critical, Events(), solvers)
+        recorder.write_array("free_path/temperature", np.array([c[0] for c in free_curve]))
+        recorder.write_array("free_path/midspan_deflection",
+                             np.array([c[1] for c in free_curve]))
+        del free_switch
+
+    # --- the path with contact, its stability watched by inertia
+    problem = imperfect.problem()
+    walls = _walls(case, problem, sides, perfect.mesh)
+    problem.extra_terms.extend(walls)
+    scene.info["problems"].append(problem)
+    scene.problem = problem
+    track = {"peak_von_mises": 0.0, "min_axial_stress": 0.0, "in_contact": False,
+             "max_amplitude": 0.0}
+    watch = InertiaWatch(problem.tangent, inertia)
+
+    def clearance(full, s):
+        return min((float(w.gap(full[: problem.assembler.n_u], s).min()) for w in walls),
+                   default=math.inf)
+
+    def callback(step, s, state, info):
+        full = problem.full_state(state, s)
+        T = load.temperature_at(s)
+        values = {"midspan_deflection": midspan_deflection(case, problem, full),
+                  "clearance": clearance(full, s)}
+        values["buckling_amplitude"] = amplitude_measure(full[: problem.assembler.n_u])
+        track["max_amplitude"] = max(track["max_amplitude"], abs(values["buckling_amplitude"]))
+        if free_curve:
+            temps, defl = np.array(free_curve).T
+            values["midspan_deflection_free"] = float(np.interp(T, temps, defl))
+        values["midspan_deflection_elastica"] = case.analysis.branch * elastica_deflection(
+            case, load, s, strain_critical) if math.isfinite(strain_critical) else 0.0
+        stats = [w.statistics(full, s) for w in walls]
+        values["max_penetration"] = max((st["max_penetration"] for st in stats), default=0.0)
+        values["max_penetration_at_penalty_points"] = max(
+            (st["max_penetration_at_penalty_points"] for st in stats), default=0.0)
+        values["max_contact_pressure"] = max((st["max_contact_pressure"] for st in stats),
+                                             default=0.0)
+        values["contact_force"] = sum(st["contact_force"] for st in stats)
+        values["contact_length"] = _contact_length(case, walls, full, s, perfect)
+        values.update(stress_extremes(problem, full, s))
+        unstable = watch(s, state)
+        values["unstable_directions"] = math.nan if unstable is None else float(unstable)
+        track["peak_von_mises"] = max(track["peak_von_mises"], values["max_von_mises"])
+        track["min_axial_stress"] = min(track["min_axial_stress"], values["min_axial_stress"])
+        touching = values["contact_force"] > 0
+        if touching and not track["in_contact"]:
+            events.add("contact", s, f"in contact from the step at T = {T:.3f} degC")
+        elif track["in_contact"] and not touching:
+            events.add("lift_off", s, f"lift-off at T = {T:.3f} degC")
+        track["in_contact"] = touching
+        if values["max_contact_pressure"] > 0:
+            for w in walls:
+                coords, pressure = w.pressure_profile(full, s)
+                if pressure.max() > 0:
+                    recorder.write_array(
+                        f"contact_pressure/step_{recorder.steps}_{w.side}",
+                        np.column_stack([coords, pressure]),
+                        {"temperature": T, "side": w.side, "columns": "X Y [Z] pressure",
+                         "contact_length": values["contact_length"]})
+        recorder.record(step, s, state, values, info, problem=problem)
+        track["values"], track["s"] = values, s
+
+    if hasattr(recorder, "enter"):
+        recorder.enter("path with the wall")
+    switch = follow_buckled(case, problem, callback, fine, mode_u, amplitude_measure,
+                            strain_critical, events, solvers)
+    final = track["values"]
+    quantities.update(
+        T_final=load.temperature_at(track["s"]),
+        max_deflection=final["midspan_deflection"],
+        buckling_amplitude=final["buckling_amplitude"],
+        max_contact_pressure=final["max_contact_pressure"],
+        contact_length=final["contact_length"],
+        max_penetration=final["max_penetration"],
+        max_penetration_at_penalty_points=final["max_penetration_at_penalty_points"],
+        max_von_mises=track["peak_von_mises"],
+        min_axial_stress=track["min_axial_stress"],
+    )
+    if free_curve:
+        quantities["max_deflection_free"] = free_curve[-1][1]
+    # first contact: where the wall-free path's clearance reaches zero (identical to the
+    # contact path until it touches, and smooth there, unlike the penalised clearance)
+    quantities["T_first_contact"] = math.nan
+    if touch["bracket"] is not None:
+        quantities["T_first_contact"] = _refine_contact(
+            free, free_clearance, *touch["bracket"], load, newton, newton_options(case))
+    # --- secondary bifurcation on the followed branch
+    quantities["T_secondary"] = math.nan
+    lowest_on_branch = _lowest_of(problem)
+    secondary = locate_secondary(watch, lambda x, s: solvers.newton(problem, x, s),
+                                 lambda x, s: lowest_on_branch(x, s)[0],
+                                 tolerance=1e-4 / case.temperature.steps)
+    if secondary is not None:
+        quantities["T_secondary"] = load.temperature_at(secondary[0])
+        events.add("secondary_bifurcation", secondary[0],
+                   f"the followed branch loses stability at T = {quantities['T_secondary']:.3f}"
+                   " degC (secondary bifurcation in the post-buckling model); the path beyond"
+                   " it is the unstable continuation")
+
+    # --- the run's own checks
+    T_final_case = load.temperature_at(1.0)
+    checks.at_least("reached_final_temperature", quantities["T_final"], T_final_case - 1e-6,
+                    "the path must reach temperature.final")
+    if label is not None:
+        checks.add("branch_switch", switch["ok"], switch.get("amplitude"), None,
+                   "the step past T_critical must land on a stable buckled branch: "
+                   + "; ".join(switch["attempts"]))
+        margin_T = fine["T_critical"] + 0.5
+        if quantities["T_final"] >= margin_T:
+            checks.at_least("buckled_amplitude", track["max_amplitude"] / max(amplitude0, 1e-300),
+                            10.0, "past T_critical + 0.5 K the buckled amplitude must exceed 10x"
+                            " the imperfection (the beam must not stay straight)")
+        if switch.get("amplitude") is not None and switch["amplitude"] * case.analysis.branch < 0:
+            checks.note(f"the stable buckled branch lies on the side opposite to analysis.branch"
+                        f" = {case.analysis.branch:+d}: the step toward it landed on an unstable"
+                        " state (see checks.branch_switch)")
+    if sides:
+        checks.at_most("penetration", quantities["max_penetration"] / case.contact.gap, 0.02,
+                       "wall penetration over the gap: raise contact.penalty")
+    counts = [c for _, c in watch.counts if c is not None]
+    if counts:
+        checks.at_most("followed_branch_stable", float(max(counts)), 0.0,
+                       "negative directions of the followed branch's tangent (a secondary"
+                       " bifurcation: see T_secondary)")
+    else:
+        checks.note("the followed branch's stability was not checked (no LDL^T inertia"
+                    " available for this size)")
+    for text in events.texts():
+        checks.note(text)
+    units = {name: "degC" for name in quantities if name.startswith("T_")}
+    units.update(max_deflection="m", max_deflection_free="m", max_contact_pressure="Pa",
+                 contact_length="m", max_penetration="m", max_von_mises="Pa",
+                 max_penetration_at_penalty_points="m", buckling_amplitude="m",
+                 min_axial_stress="Pa", T_critical_error_estimate="K")
+    units = {k: v for k, v in units.items() if k in quantities}
+    reference = {"T_critical_euler": quantities["T_critical_euler"],
+                 "T_critical": quantities["T_critical_euler"],
+                 "T_critical_linear": quantities["T_critical_euler"]}
+    if sides and label is not None:
+        eps_touch = strain_critical + (math.pi * case.contact.gap / (2 * g.length)) ** 2
+        excess = [axial_strain(load, 0.0) - eps_touch, axial_strain(load, 1.0) - eps_touch]
+        if excess[0] < 0 < excess[1]:
+            s_touch = brentq(lambda s: axial_strain(load, s) - eps_touch, 0.0, 1.0)
+            reference["T_first_contact"] = load.temperature_at(s_touch)
+    extra = {"paper": PAPER, "stability_cost": stability_cost,
+             "critical_mode": label, "stability_classes": class_values,
+             "symmetry_planes": [p.name for p in path_model.planes],
+             "post_buckling_planes": [p.name for p in post_planes],
+             "mesh_divisions": divisions(case),
+             "imperfection_amplitude": amplitude0, "walls": sides,
+             "penalty": [w.penalty for w in walls], "events": events.texts(),
+             **checks.summary_extra()}
+    return SceneResult(quantities, units, reference, extra)

@@ -64,8 +64,8 @@ def _stage(classes):
     views = {label: ClassView(*kpq) for label, kpq in classes.items()}
 
     def solve(state, s_from, s_to):
-        return load_control(path, state, s_from, s_to, initial_step=s_to - s_from or 1.0, min_step=1e-6,
-                            keep_states=False).final_state
+        return load_control(path, state, s_from, s_to, initial_step=s_to - s_from or 1.0,
+                            min_step=1e-6, keep_states=False).final_state
 
     def lowest(K, M, shift):
         values, vectors = lowest_eigenpairs(K, M, 1, shift)
