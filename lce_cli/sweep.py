@@ -211,9 +211,12 @@ def param_units(scene: str, key: str) -> tuple[str | None, str | None]:
 
 
 def _safe(text: str, limit: int = 40) -> str:
-    text = re.sub(r"\s+", "", text)
-    text = re.sub(r"[^A-Za-z0-9._+=-]+", "-", text).strip("-")
-    return (text or "value")[:limit]
+    """A value as a folder-name part (safe on Linux, macOS and Windows): brackets and quotes
+    dropped, commas kept, so signs survive ("-5kPa", "[-1,0,0]" -> "-1,0,0")."""
+    text = re.sub(r"[\s\[\]{}()'\"]+", "", text)
+    sign = "-" if re.match(r"-[0-9.]", text) else ""
+    text = re.sub(r"[^A-Za-z0-9._+=,-]+", "-", text).strip("-")
+    return (sign + text or "value")[:limit]
 
 
 def point_folder(index: int, values: Mapping[str, str], width: int = 3) -> str:
@@ -343,13 +346,16 @@ def run_point(case: str | dict[str, Any], overrides: list[str], out: str,
         os._exit(_CRASH_EXIT_CODE)
     record: dict[str, Any] = {"status": "failed", "error": None, "quantities": {}, "units": {}}
     try:
-        from lce_cli.pipeline import run_case
+        from lce_cli.pipeline import RunInterrupted, run_case
+        from lce_cli.results.folder import OutputFolderError
         from lce_cli.solver.errors import SolverError
 
         try:
             summary = run_case(case, out=out_dir, overrides=overrides, quiet=True)
-        except (CaseError, SolverError) as error:
+        except (CaseError, SolverError, OutputFolderError) as error:
             record["error"] = str(error) or type(error).__name__
+        except RunInterrupted as error:  # the sweep was stopped: summary.json says so
+            record.update(status="interrupted", error=str(error))
         else:
             record.update(status=str(summary.get("status", "ok")),
                           error=summary.get("error"),
@@ -372,6 +378,7 @@ def _worker_main() -> None:
     channel = os.fdopen(os.dup(1), "w", encoding="utf-8")
     os.dup2(2, 1)
     sys.stdout = sys.stderr
+    _stop_with_parent()
     arguments = json.loads(sys.stdin.read())
     record = run_point(arguments["case"], arguments["overrides"], arguments["out"],
                        arguments["index"])
@@ -382,6 +389,28 @@ def _worker_main() -> None:
 
 
 _WORKER_COMMAND = "from lce_cli.sweep import _worker_main; _worker_main()"
+PARENT_POLL_SECONDS = 0.5
+PARENT_GRACE_SECONDS = 30.0
+
+
+def _stop_with_parent() -> None:
+    """Stop this point's process when the sweep that started it dies.
+
+    Points run in their own session (Ctrl-C reaches only the sweep, which stops them), so a
+    sweep killed by SIGKILL would leave them running, orphaned. A daemon thread watches the
+    parent: once it is gone, SIGTERM to ourselves finishes the current step and writes
+    ``status: interrupted`` (the pipeline's handler); after a grace period the process exits.
+    """
+    parent = os.getppid()
+
+    def watch() -> None:
+        while os.getppid() == parent:
+            time.sleep(PARENT_POLL_SECONDS)
+        os.kill(os.getpid(), signal.SIGTERM)
+        time.sleep(PARENT_GRACE_SECONDS)
+        os._exit(143)
+
+    threading.Thread(target=watch, name="lce-sweep-parent-watch", daemon=True).start()
 
 
 def _describe_exit(code: int | None) -> str:
@@ -513,6 +542,22 @@ class _Dask:
 
     def close(self) -> None:
         self.client.close()
+
+
+def _terminate_as_interrupt() -> Callable[[], None]:
+    """SIGTERM to the sweep acts as Ctrl-C (stop the points, keep the tables); returns the
+    function that restores the previous handler. Only in the main thread (signal's rule)."""
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+
+    def interrupt(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, interrupt)
+    except (ValueError, OSError):
+        return lambda: None
+    return lambda: signal.signal(signal.SIGTERM, previous)
 
 
 # -- sweep.csv / sweep.json ---------------------------------------------------------------
@@ -677,11 +722,17 @@ def run_sweep(
         "total": len(points),
     }
     previous_file = out / JSON_FILE
+    previous_records: dict[str, dict[str, Any]] = {}
     if resume and previous_file.is_file():
         try:
             previous = json.loads(previous_file.read_text(encoding="utf-8"))
         except ValueError:
             previous = {}
+        if not isinstance(previous, dict):
+            previous = {}
+        previous_records = {str(record.get("folder")): record
+                            for record in previous.get("points") or []
+                            if isinstance(record, dict) and record.get("status") == "ok"}
         if not _same_definition(previous, definition):
             raise SweepError(f"--resume: {previous_file} holds a different sweep (case, params "
                              "or --set differ); use another --out or drop --resume")
@@ -702,8 +753,13 @@ def run_sweep(
             continue
         summary = _resumable(out / point.folder) if resume else None
         if summary is not None:
+            # the point's own wall time as the earlier sweep measured it (process start
+            # included); the run's total from its summary if that sweep's table is gone
+            wall_time = previous_records.get(point.folder, {}).get("wall_time")
+            if not isinstance(wall_time, (int, float)):
+                wall_time = (summary.get("timing") or {}).get("total")
             records.append({**base_record(point), "status": "ok", "error": None,
-                            "wall_time": (summary.get("timing") or {}).get("total"),
+                            "wall_time": wall_time,
                             "quantities": dict(summary.get("quantities") or {}),
                             "units": dict(summary.get("units") or {}), "resumed": True})
             continue
@@ -720,6 +776,7 @@ def run_sweep(
     if to_run:
         runner = runner or _FreshProcesses(workers)
         futures = {}
+        restore = _terminate_as_interrupt()
         try:
             for point in to_run:
                 arguments = (source, point.overrides, str(out / point.folder), point.index)
@@ -739,11 +796,13 @@ def run_sweep(
                 progress(record)
                 if on_point is not None:
                     on_point(record)
-        except BaseException:  # Ctrl-C (or a failing on_point): stop the running points
+        except BaseException:  # Ctrl-C, SIGTERM (or a failing on_point): stop the points
             result.interrupted = True
             runner.stop()
             write_tables(out, definition, records)
             raise
+        finally:
+            restore()
         runner.close()
     elif runner is not None:
         runner.close()

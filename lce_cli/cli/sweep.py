@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from lce_cli.cli.errors import NUMERICAL_FAILURE, UserError
+from lce_cli.cli.errors import NUMERICAL_FAILURE, Interrupted, UserError
 from lce_cli.cli.options import set_option
 from lce_cli.config import CaseError
 
@@ -70,9 +70,9 @@ def sweep_command(case_path: str, keys: tuple[str, ...], value_lists: tuple[str,
                            resume=resume, quiet=quiet, plot=list(plot) or None)
     except (CaseError, SweepError) as error:
         raise UserError(str(error)) from None
-    except KeyboardInterrupt:
-        raise PointsFailed(f"interrupted; the completed points are in {out_dir / 'sweep.csv'} "
-                           "(add --resume to continue)") from None
+    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: the running points have been stopped
+        raise Interrupted(f"the completed points are in {out_dir / 'sweep.csv'} "
+                          "(add --resume to continue)") from None
 
     for warning in result.warnings:
         click.echo(f"lce: warning: {warning}", err=True)

@@ -40,7 +40,7 @@ def test_split_values(text, values):
 def test_point_folder_is_readable_and_filesystem_safe():
     assert point_folder(0, {"film.thickness": "100nm"}) == "point_000_film.thickness=100nm"
     name = point_folder(12, {"lce.director": "[1, 0, 0]", "lce.E": "60 kPa"}, width=4)
-    assert name == "point_0012_lce.director=1-0-0_lce.E=60kPa"
+    assert name == "point_0012_lce.director=1,0,0_lce.E=60kPa"
     assert not set(name) & set('/\\:*?"<>| []')
 
 
@@ -222,3 +222,11 @@ def test_plot_sweep_with_a_categorical_first_parameter(tmp_path):
                _record(2, "60", "additive", q=3.0)]
     write_tables(tmp_path, definition, records)
     assert plot_sweep(tmp_path, ["q"]) == [tmp_path / "sweep_q.png"]
+
+
+def test_point_folder_keeps_a_value_sign():
+    assert point_folder(0, {"lce.E": "-5kPa"}) == "point_000_lce.E=-5kPa"
+    assert point_folder(1, {"temperature.final": "-.5"}) == "point_001_temperature.final=-.5"
+    assert point_folder(2, {"lce.E": "5kPa"}) == "point_002_lce.E=5kPa"
+    assert point_folder(3, {"lce.director": "[-1,0,0]"}) == "point_003_lce.director=-1,0,0"
+    assert point_folder(4, {"lce.director": "[0, -1, 0]"}) == "point_004_lce.director=0,-1,0"
