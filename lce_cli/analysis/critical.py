@@ -293,3 +293,44 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
     info[label].eigenvalue_at_critical = mu_c
     return CriticalResult(s_c, label, state, mode, info, stability.solves,
                           stability.eigensolves)
+
+
+def class_stage(path, class_problems: dict[str, Any], solvers, keep_path: bool = True
+                ) -> PathStability:
+    """The stage of a model whose classes differ only in constraints: the path in the fully
+    symmetric class (``path``, labelled 'fundamental'), every other class a view of its own
+    problem at the path's state (``tangent_at_full``).  ``solvers``: a
+    :class:`~lce_cli.analysis.path.PathSolvers`."""
+    from lce_cli.solver.stability import linear_buckling, lowest_eigenpairs
+
+    views: dict[str, Any] = {"fundamental": path} if keep_path else {}
+    for label, problem in class_problems.items():
+        views[label] = ClassView(path, problem)
+
+    def lowest(tangent, mass, shift):
+        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift)
+        return float(values[0]), vectors[:, 0]
+
+    return PathStability(path, views, lambda x, a, b: solvers.advance(path, x, a, b),
+                         lambda x, s: solvers.newton(path, x, s), lowest,
+                         lambda view, x, s: linear_buckling(view, x, s).load_parameter)
+
+
+class ClassView:
+    """A parity class seen from the path: the path problem's residual, tangent and load
+    derivative (what linearised buckling's prestress needs) with the class problem's pencil
+    at the same full state."""
+
+    def __init__(self, path, stability_problem):
+        self.path_problem, self.stability_problem = path, stability_problem
+        self.size = path.size
+        self.residual, self.tangent = path.residual, path.tangent
+        self.load_derivative, self.mass = path.load_derivative, path.mass
+        self.initial_state = path.initial_state
+
+    def stability_tangent(self, state, load_parameter):
+        return self.stability_problem.tangent_at_full(
+            self.path_problem.full_state(state, load_parameter), load_parameter)
+
+    def stability_mass(self):
+        return self.stability_problem.mass()

@@ -43,35 +43,44 @@ class SwitchResult:
 def switch_branch(newton: Callable, lowest: Callable, amplitude_of: Callable,
                   state_below: np.ndarray, s_below: float, s_above: float,
                   direction: np.ndarray, target: Callable[[float], float], branch: int = 1,
-                  stability_tolerance: float = 1e-6) -> SwitchResult:
+                  stability_tolerance: float = 1e-6,
+                  continuation: Callable | None = None) -> SwitchResult:
     """Step from ``(state_below, s_below)`` onto the buckled branch at ``s_above``.
 
     ``newton(guess, s) -> state``; ``lowest(state, s) -> (mu, mu_scale)`` the lowest eigenvalue
     of the post-buckling model and a reference magnitude (mu at the reference state) for the
     tolerance; ``amplitude_of(state) -> a`` the mode's amplitude in the same units as
     ``target(s)`` (the expected amplitude, e.g. the elastica's) along ``direction`` (a state
-    increment moving the amplitude by 1).  Tries: the requested side, the other side, then half
-    the step on each side.
+    increment moving the amplitude by 1).  Tries: the requested side; then
+    ``continuation(state_below, s_below, s_above) -> state`` (pseudo-arclength through the
+    knee: an imperfect structure's stable branch is connected to its pre-buckling path, so
+    small arclength steps follow it where a jump from a predictor can land elsewhere); then the
+    other side, then half the step on each side.
     """
     attempts: list[str] = []
     current = amplitude_of(state_below)
     best = None
-    trials = [(s_above, branch), (s_above, -branch)]
     middle = s_below + 0.5 * (s_above - s_below)
-    trials += [(middle, branch), (middle, -branch)]
-    for s_try, side in trials:
+    trials = [(s_above, branch, "jump"), (s_above, branch, "arclength"),
+              (s_above, -branch, "jump"), (middle, branch, "jump"), (middle, -branch, "jump")]
+    for s_try, side, how in trials:
         wanted = side * max(target(s_try), 0.0)
-        guess = state_below + (wanted - current) * direction
+        if how == "arclength" and continuation is None:
+            continue
         try:
-            state = newton(guess, s_try)
+            if how == "arclength":
+                state = continuation(state_below, s_below, s_try)
+            else:
+                state = newton(state_below + (wanted - current) * direction, s_try)
         except SolverError as error:
-            attempts.append(f"side {side:+d} at s={s_try:.6g}: Newton failed ({error})")
+            attempts.append(f"side {side:+d} at s={s_try:.6g} ({how}): failed ({error})")
             continue
         amplitude = amplitude_of(state)
         mu, scale = lowest(state, s_try)
         grown = abs(amplitude) >= 0.5 * abs(wanted) and amplitude * side > 0
         stable = mu >= -stability_tolerance * abs(scale)
-        attempts.append(f"side {side:+d} at s={s_try:.6g}: amplitude {amplitude:.4g} (expected"
+        attempts.append(f"side {side:+d} at s={s_try:.6g} ({how}): amplitude {amplitude:.4g}"
+                        f" (expected"
                         f" {wanted:.4g}), lowest eigenvalue {mu:.4g}"
                         f" -> {'buckled branch' if grown and stable else 'rejected'}")
         candidate = SwitchResult(state, s_try, amplitude, mu, grown and stable, attempts)
@@ -179,3 +188,71 @@ def locate_secondary(watch: InertiaWatch, newton: Callable, lowest: Callable,
 
     s, mu, _ = locate_crossing(evaluate, (s_a, mu_a, x_a), (s_b, mu_b, x_b), tolerance)
     return s, mu
+
+
+def lowest_eigenvalue_of(problem) -> Callable:
+    """``lowest(state, s) -> (mu, mu_reference)``: the lowest eigenvalue of the problem's
+    tangent, with the shift below the reference state's value (computed once)."""
+    from lce_cli.solver.stability import lowest_eigenpairs
+
+    reference: dict[str, float] = {}
+
+    def lowest(state, s):
+        if "mu" not in reference:
+            values, _ = lowest_eigenpairs(problem.tangent(problem.initial_state(), 0.0),
+                                          problem.mass(), 1)
+            reference["mu"] = float(values[0])
+        values, _ = lowest_eigenpairs(problem.tangent(state, s), problem.mass(), 1,
+                                      -0.5 * abs(reference["mu"]))
+        return float(values[0]), reference["mu"]
+
+    return lowest
+
+
+def follow_buckled(problem, solvers, callback: Callable, s_critical: float,
+                   direction: np.ndarray, amplitude_of: Callable, target: Callable,
+                   branch: int, events: Events) -> dict:
+    """The heating path (s from 0 to 1) through a bifurcation at ``s_critical`` onto the
+    verified buckled branch, then to the end through its events; returns the switch's report.
+
+    The path stops a quarter step short of the critical point (closer, an imperfect
+    structure's tangent is nearly singular and Newton wanders: 19 iterations for one step
+    measured on the microvalve), switches at a quarter step past it
+    (:func:`switch_branch`; ``direction`` moves ``amplitude_of(state, s)`` by +1, ``target(s)``
+    the expected amplitude) and continues by :func:`follow_through`.  Without a critical point
+    in (0, 1) it is the plain path.  ``callback(k, s, state, info)`` sees every point once.
+    """
+    temperature_at = problem.load.temperature_at
+    count = {"k": 0}
+
+    def counted(_step, s, state, info):
+        callback(count["k"], s, state, info)
+        count["k"] += 1
+
+    start = solvers.newton(problem, problem.initial_state(), 0.0)
+    counted(0, 0.0, start, {})
+    if not (0.0 < s_critical < 1.0):
+        follow_through(problem, start, 0.0, 1.0, callback=counted,
+                       load_control=solvers.load_control, arclength=solvers.arclength,
+                       events=events, temperature_at=temperature_at)
+        return {"ok": True, "attempts": []}
+    s_below = max(s_critical - 0.25 * solvers.step, 0.5 * s_critical)
+    below = solvers.load_control(problem, start, 0.0, s_below,
+                                 callback=lambda k, s, x, i: counted(k, s, x, i) if k else None)
+    s_above = min(s_critical + 0.25 * solvers.step, 1.0)
+    switch = switch_branch(lambda guess, s: solvers.newton(problem, guess, s),
+                           lowest_eigenvalue_of(problem), lambda x: amplitude_of(x, s_above),
+                           below.final_state, s_below, s_above, direction, target, branch,
+                           continuation=lambda x, a, b: solvers.arclength_to(problem, x, a, b))
+    if switch.state is None:
+        from lce_cli.solver.errors import ConvergenceError
+
+        raise ConvergenceError("branch switch: Newton failed on every attempt: "
+                               + "; ".join(switch.attempts))
+    counted(0, switch.load_parameter, switch.state, {"branch_switch": switch.attempts})
+    if switch.load_parameter < 1.0:
+        follow_through(problem, switch.state, switch.load_parameter, 1.0, callback=counted,
+                       load_control=solvers.load_control, arclength=solvers.arclength,
+                       events=events, temperature_at=temperature_at)
+    return {"ok": switch.ok, "attempts": switch.attempts, "amplitude": switch.amplitude,
+            "eigenvalue": switch.eigenvalue, "load_parameter": switch.load_parameter}

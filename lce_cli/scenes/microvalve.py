@@ -44,13 +44,14 @@ from scipy.optimize import brentq
 from skfem import MeshHex, MeshQuad
 
 from lce_cli.analysis.checks import Checks
-from lce_cli.analysis.critical import PathStability, first_critical
+from lce_cli.analysis.critical import class_stage, first_critical
+from lce_cli.analysis.path import PathSolvers
 from lce_cli.analysis.postbuckling import (
     Events,
     InertiaWatch,
-    follow_through,
+    follow_buckled,
     locate_secondary,
-    switch_branch,
+    lowest_eigenvalue_of,
 )
 from lce_cli.analysis.symmetry import (
     ParityClass,
@@ -70,7 +71,6 @@ from lce_cli.model import (
 from lce_cli.scenes.base import (
     Scene,
     SceneResult,
-    SubspacePath,
     inverse_bulk_modulus,
     newton_options,
     output_mesh,
@@ -168,8 +168,10 @@ class BeamModel:
             ends |= np.abs(x[0] - g.length) < self.tolerance
         nodes = np.flatnonzero(ends)
         fixed = [(dim * nodes[:, None] + np.asarray(components)[None, :]).ravel()]
-        if free_height and "midheight" not in self.names:
-            # the ends slide along the height: fix the height translation at mid-height
+        if free_height:
+            # the end faces slide along the height about their mid-height line, which stays
+            # in place: without it every class antisymmetric about mid-height would hold the
+            # rigid translation along the height (the 1/8 model implied it by symmetry)
             line = nodes[np.abs(x[2, nodes] - g.height / 2) < self.tolerance]
             if line.size == 0:
                 line = nodes[[np.argmin(np.abs(x[2, nodes] - g.height / 2))]]
@@ -247,44 +249,18 @@ def elastica_deflection(case, load, load_parameter: float, strain_critical: floa
 
 
 # ----------------------------------------------------------------------------- stability
-def _stage(case, model: BeamModel, labels: list[str] | None = None):
-    """The path problem and the class views of the model (all classes, or those named)."""
-    from lce_cli.solver.continuation import load_control
-    from lce_cli.solver.newton import newton
-    from lce_cli.solver.stability import linear_buckling, lowest_eigenpairs
-
-    classes = model.classes()
-    path = model.problem(classes[0])
-    views = {}
-    for parity_class in classes:
-        if labels is not None and parity_class.label not in labels:
-            continue
-        views[parity_class.label] = path if parity_class.is_fundamental else SubspacePath(
-            path, model.problem(parity_class))
-    options = newton_options(case)
-
-    def solve(state, s_from, s_to):
-        if s_to == s_from:
-            return newton(path, state, s_to, **options).state
-        return load_control(path, state, s_from, s_to, initial_step=abs(s_to - s_from),
-                            min_step=case.analysis.min_step, newton_options=options,
-                            keep_states=False).final_state
-
-    def lowest(tangent, mass, shift):
-        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift)
-        return float(values[0]), vectors[:, 0]
-
-    stage = PathStability(path, views, solve, lambda x, s: newton(path, x, s, **options).state,
-                          lowest, lambda view, x, s: linear_buckling(view, x, s).load_parameter)
-    return stage, {c.label: c for c in classes}
-
-
 def critical_point(case, counts=None, load=None, labels: list[str] | None = None) -> dict:
     """T_critical over the parity classes of the director-kept planes (or the ``labels``)."""
     load = load or thermal_load(case)
     planes, notes = kept_planes(symmetry_planes(case), case.lce.director)
     model = BeamModel(case, planes, counts, load)
-    stage, classes = _stage(case, model, labels)
+    classes = model.classes()
+    stage = class_stage(model.problem(classes[0]),
+                        {c.label: model.problem(c) for c in classes[1:]
+                         if labels is None or c.label in labels},
+                        PathSolvers.from_case(case), keep_path=labels is None
+                        or classes[0].label in labels)
+    classes = {c.label: c for c in classes}
     T_guess = euler_critical_temperature(case, load)
     T_guess = T_guess if math.isfinite(T_guess) else 0.5 * (load.T_reference + load.T_final)
     ds_dT = abs(load.load_parameter_at(min(T_guess + 0.01, load.T_NI))
@@ -301,7 +277,7 @@ def critical_point(case, counts=None, load=None, labels: list[str] | None = None
         "state": result.state, "result": result, "classes": classes, "model": model,
         "views": stage.views, "symmetric": stage.path, "notes": notes,
         "problems": [stage.path] + [v.stability_problem for v in stage.views.values()
-                                    if isinstance(v, SubspacePath)],
+                                    if hasattr(v, "stability_problem")],
         "dofs": stage.path.size, "cells": model.mesh.nelements,
         "solves": result.solves, "eigensolves": result.eigensolves,
     }
@@ -444,106 +420,6 @@ def build(case) -> Scene:
                  info={"problems": [problem]})
 
 
-def _path_options(case):
-    return dict(initial_step=1.0 / case.temperature.steps, min_step=case.analysis.min_step,
-                max_step=1.0 / case.temperature.steps, newton_options=newton_options(case),
-                keep_states=False, max_steps=case.analysis.max_steps)
-
-
-class _Solvers:
-    """The case's path solvers bound to its options (load control, arclength, Newton)."""
-
-    def __init__(self, case):
-        from lce_cli.solver import continuation
-        from lce_cli.solver.newton import newton
-
-        self.case, self._continuation, self._newton = case, continuation, newton
-
-    def load_control(self, problem, state, s_from, s_to, callback=None):
-        return self._continuation.load_control(problem, state, s_from, s_to, callback=callback,
-                                               **_path_options(self.case))
-
-    def arclength(self, problem, state, s, callback=None):
-        a = self.case.analysis
-        return self._continuation.arclength(
-            problem, state, s, load_end=1.0, step_size=1.0 / self.case.temperature.steps,
-            callback=callback, max_steps=a.max_steps, rtol=a.rtol, atol=a.atol,
-            keep_states=False)
-
-    def newton(self, problem, guess, s):
-        return self._newton(problem, guess, s, **newton_options(self.case)).state
-
-
-def _lowest_of(problem: FEProblem):
-    """Lowest eigenvalue of the problem's tangent (and its scale at the reference)."""
-    from lce_cli.solver.stability import lowest_eigenpairs
-
-    reference = {}
-
-    def lowest(state, s):
-        if "mu" not in reference:
-            values, _ = lowest_eigenpairs(problem.tangent(problem.initial_state(), 0.0),
-                                          problem.mass(), 1)
-            reference["mu"] = float(values[0])
-        values, _ = lowest_eigenpairs(problem.tangent(state, s), problem.mass(), 1,
-                                      -0.5 * abs(reference["mu"]))
-        return float(values[0]), reference["mu"]
-
-    return lowest
-
-
-def follow_buckled(case, problem: FEProblem, callback, critical: dict, direction_u: np.ndarray,
-                   amplitude: Amplitude, strain_critical: float, events: Events,
-                   solvers: _Solvers) -> dict:
-    """The heating path through the bifurcation onto the verified buckled branch, then to
-    T_final through its events.  Returns the branch switch's report."""
-    load = problem.load
-    s_critical = critical["s_critical"]
-    step = _path_options(case)["initial_step"]
-    record = {"count": 0}
-
-    def counted(step_index, s, state, info):
-        record["count"] += 1
-        callback(record["count"] - 1, s, state, info)
-
-    if not (0.0 < s_critical < 1.0):
-        follow_through(problem, problem.initial_state(), 0.0, 1.0, callback=counted,
-                       load_control=solvers.load_control, arclength=solvers.arclength,
-                       events=events, temperature_at=load.temperature_at)
-        return {"ok": True, "attempts": []}
-    # stop a quarter step short of the critical point: closer, the imperfect structure's
-    # tangent is nearly singular and Newton wanders (measured: 19 iterations for one step)
-    s_below = max(s_critical - 0.25 * step, 0.5 * s_critical)
-    first = solvers.newton(problem, problem.initial_state(), 0.0)
-    counted(0, 0.0, first, {})
-    below = solvers.load_control(problem, first, 0.0, s_below,
-                                 callback=lambda k, s, x, i: counted(k, s, x, i) if k else None)
-    state_below = below.final_state
-    s_above = min(s_critical + 0.25 * step, 1.0)
-    # mode_u moves the amplitude by analysis.branch (+-1): the direction moving it by +1
-    direction = case.analysis.branch * reduced(problem, direction_u)
-
-    def amplitude_of(state):
-        return amplitude(problem.full_state(state, s_above)[: problem.assembler.n_u])
-
-    switch = switch_branch(
-        lambda guess, s: solvers.newton(problem, guess, s), _lowest_of(problem), amplitude_of,
-        state_below, s_below, s_above, direction,
-        lambda s: elastica_deflection(case, load, s, strain_critical), case.analysis.branch)
-    if switch.state is None:
-        from lce_cli.solver.errors import ConvergenceError
-
-        raise ConvergenceError("branch switch: Newton failed on every attempt: "
-                               + "; ".join(switch.attempts))
-    counted(0, switch.load_parameter, switch.state, {"branch_switch": switch.attempts})
-    if switch.load_parameter < 1.0:
-        follow_through(problem, switch.state, switch.load_parameter, 1.0, callback=counted,
-                       load_control=solvers.load_control, arclength=solvers.arclength,
-                       events=events, temperature_at=load.temperature_at)
-    return {"ok": switch.ok, "attempts": switch.attempts, "amplitude": switch.amplitude,
-            "eigenvalue": switch.eigenvalue, "load_parameter": switch.load_parameter}
-
-
 def _quantities_so_far(recorder) -> dict:
     own = getattr(recorder, "quantities", None)
     return own if isinstance(own, dict) else {}
@@ -647,7 +523,16 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     imperfect = perfect.imperfect(vertex_mode, amplitude0)
     strain_critical = (axial_strain(load, fine["s_critical"]) if label is not None
                        else math.inf)
-    solvers = _Solvers(case)
+    solvers = PathSolvers.from_case(case)
+
+    def follow(problem, callback, events):
+        """Onto the verified buckled branch at T_critical, then to T_final."""
+        return follow_buckled(
+            problem, solvers, callback, fine["s_critical"], case.analysis.branch
+            * reduced(problem, mode_u), lambda x, s: amplitude_measure(
+                problem.full_state(x, s)[: problem.assembler.n_u]),
+            lambda s: elastica_deflection(case, load, s, strain_critical),
+            case.analysis.branch, events)
     events = Events()
 
     # --- the free path first (no walls), to report with- and without-contact deflections
@@ -675,12 +560,10 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
 
         if hasattr(recorder, "enter"):
             recorder.enter("path without the wall")
-        free_switch = follow_buckled(case, free, free_callback, fine, mode_u,
-                                     amplitude_measure, strain_critical, Events(), solvers)
+        follow(free, free_callback, Events())
         recorder.write_array("free_path/temperature", np.array([c[0] for c in free_curve]))
         recorder.write_array("free_path/midspan_deflection",
                              np.array([c[1] for c in free_curve]))
-        del free_switch
 
     # --- the path with contact, its stability watched by inertia
     problem = imperfect.problem()
@@ -741,8 +624,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
 
     if hasattr(recorder, "enter"):
         recorder.enter("path with the wall")
-    switch = follow_buckled(case, problem, callback, fine, mode_u, amplitude_measure,
-                            strain_critical, events, solvers)
+    switch = follow(problem, callback, events)
     final = track["values"]
     quantities.update(
         T_final=load.temperature_at(track["s"]),
@@ -765,7 +647,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
             free, free_clearance, *touch["bracket"], load, newton, newton_options(case))
     # --- secondary bifurcation on the followed branch
     quantities["T_secondary"] = math.nan
-    lowest_on_branch = _lowest_of(problem)
+    lowest_on_branch = lowest_eigenvalue_of(problem)
     secondary = locate_secondary(watch, lambda x, s: solvers.newton(problem, x, s),
                                  lambda x, s: lowest_on_branch(x, s)[0],
                                  tolerance=1e-4 / case.temperature.steps)
