@@ -111,21 +111,39 @@ def analytic_stretches(load, load_parameter: float) -> dict[str, float]:
 
 
 def analyse(scene: Scene, case, recorder) -> SceneResult:
-    final = {}
+    """The heating path under load control, then the run's own checks: a free block must
+    follow eq. 1 exactly and stay stress-free (except in plane strain, whose held
+    out-of-plane stretch stresses it)."""
+    from lce_cli.analysis.checks import Checks
+
+    final: dict[str, float] = {}
+    reached = {"s": 0.0}
 
     def quantities(state, load_parameter):
         final.update(stretches(scene, state, load_parameter))
+        reached["s"] = load_parameter
         return dict(final)
 
     follow_heating(scene, case, recorder, quantities)
-    reference = analytic_stretches(scene.load, 1.0)
+    reference = analytic_stretches(scene.load, reached["s"])
     quantities_out = dict(final)
-    quantities_out["T_final"] = scene.load.temperature_at(1.0)
+    quantities_out["T_final"] = scene.load.temperature_at(reached["s"])
     quantities_out["stretch_error"] = max(
         abs(quantities_out[k] - reference[k]) for k in reference
         if not (k == "stretch_z" and case.model == "plane_strain"))
+    checks = Checks()
+    checks.at_least("reached_final_temperature", quantities_out["T_final"],
+                    scene.load.temperature_at(1.0) - 1e-6, "the path must reach temperature.final")
+    if case.model != "plane_strain":
+        checks.at_most("stretch_error", quantities_out["stretch_error"], 1e-9,
+                       "a free block's stretches must follow eq. 1")
+        checks.at_most("stress_free", quantities_out["max_stress"] / case.lce.E, 1e-9,
+                       "a free block must stay stress-free (max |Cauchy stress| / E)")
+    else:
+        checks.note("plane strain holds the out-of-plane stretch at 1: the block is stressed"
+                    " and stretch_z is not compared with eq. 1")
     units = {k: "1" for k in quantities_out}
     units.update(max_stress="Pa", T_final="degC")
     reference["max_stress"] = 0.0
     reference["stretch_error"] = 0.0
-    return SceneResult(quantities_out, units, reference)
+    return SceneResult(quantities_out, units, reference, checks.summary_extra())
