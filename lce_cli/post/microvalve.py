@@ -307,7 +307,7 @@ def contact_pressure(results: Results, out_dir: Path) -> Path | None:
     right.set_xlim(-1.1 * reach["right"], 1.1 * reach["right"])
     right.set_xlabel("X = x − L/2 (mm), from mid-span")
     handles, labels = (left if normalise else right).get_legend_handles_labels()
-    figure.legend(handles, labels, loc="outside lower center", ncols=3, fontsize=8)
+    figure.legend(handles, labels, loc="outside lower right", ncols=3, fontsize=8)
     left.set_ylabel("contact pressure (kPa), nominal")
     left.set_ylim(0.0, 1.35 * top if top > 0 else 1.0)
     left.set_title("normalised by the contact length D", fontsize=9)
@@ -470,7 +470,7 @@ def deformed_shapes(results: Results, out_dir: Path) -> Path | None:
     axes[0].set_ylim(low * MM, high * MM)
     axes[-1].set_xlabel("x (mm)")
     handles, labels = axes[0].get_legend_handles_labels()
-    figure.legend(handles, labels, loc="outside lower center", ncols=3, fontsize=8)
+    figure.legend(handles, labels, loc="outside lower right", ncols=3, fontsize=8)
     if mappable is not None:
         figure.colorbar(mappable, ax=list(axes), label="von Mises stress (kPa), per cell",
                         shrink=0.9)

@@ -122,8 +122,8 @@ def case_name(results: Results | None = None, summary: Mapping[str, Any] | None 
 
 
 def footer(figure: Any, results: Results | None = None, *, text: str | None = None) -> Any:
-    """The case (file and --set overrides) that made the figure, at the bottom left, and the
-    lce version at the bottom right: a PNG found later says where it came from."""
+    """The case (file and --set overrides) that made the figure and the lce version, at the
+    bottom left: a PNG found later says where it came from."""
     from matplotlib.layout_engine import ConstrainedLayoutEngine
 
     from lce_cli import __version__
@@ -133,10 +133,9 @@ def footer(figure: Any, results: Results | None = None, *, text: str | None = No
     if isinstance(engine, ConstrainedLayoutEngine):  # keep the axes clear of the footer
         engine.set(rect=(0.0, footer_fraction(figure), 1.0, 1.0 - footer_fraction(figure)))
     version = (results.summary or {}).get("version") if results is not None else None
-    figure.text(0.995, 0.003, f"lce {version or __version__}", ha="right", va="bottom",
-                fontsize=6.5, color="0.4", gid=FOOTER_GID + "-version")
-    return figure.text(0.005, 0.003, text, ha="left", va="bottom", fontsize=6.5, color="0.4",
-                       gid=FOOTER_GID, wrap=True)
+    # one line at the bottom left: figure legends sit at the bottom right or centre
+    return figure.text(0.005, 0.003, f"{text} · lce {version or __version__}", ha="left",
+                       va="bottom", fontsize=6.5, color="0.4", gid=FOOTER_GID, wrap=True)
 
 
 def footer_fraction(figure: Any) -> float:
