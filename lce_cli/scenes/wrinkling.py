@@ -52,6 +52,9 @@ import numpy as np
 from scipy.optimize import brentq
 from skfem import MeshQuad
 
+from lce_cli.analysis.checks import Checks
+from lce_cli.analysis.symmetry import SymmetryPlane, kept_planes
+from lce_cli.config.errors import CaseError
 from lce_cli.forms.mixed import MixedAssembler
 from lce_cli.model import Constraints, FEProblem, Region
 from lce_cli.scenes.base import (
@@ -64,6 +67,7 @@ from lce_cli.scenes.base import (
     shear_modulus,
     thermal_load,
 )
+from lce_cli.solver.errors import SolverError
 from lce_cli.theory import wrinkling_theory as theory
 
 # ----------------------------------------------------------------------------- mesh
@@ -287,6 +291,12 @@ def FlatPath(cell: Cell) -> SubspacePath:
 
 
 # ----------------------------------------------------------------------------- stability
+DENSE_BUCKLING_LIMIT = 2500  # unknowns: a dense nonsymmetric eigen-solve takes seconds here
+class NoWrinkling(SolverError):
+    """The prestress of the flat state does not destabilise the cell (the film is not in
+    compression): no positive buckling multiplier exists, so there is no critical load."""
+
+
 def buckling_multiplier(path, state: np.ndarray, load_parameter: float,
                         count: int = 2) -> tuple[float, np.ndarray]:
     """Smallest positive mu of (K0 + mu K_sigma) v = 0 about a state (what
@@ -294,7 +304,14 @@ def buckling_multiplier(path, state: np.ndarray, load_parameter: float,
     ``geometric_stiffness``), by ARPACK on K0^-1 (-K_sigma) asking only for the ``count``
     eigenvalues of largest real part (the largest positive 1/mu): for a cell of a few
     thousand unknowns this is ~4x cheaper than linear_buckling's eight of largest modulus,
-    whose Ritz-vector extraction dominated the wavenumber search."""
+    whose Ritz-vector extraction dominated the wavenumber search.
+
+    A film in tension has no positive 1/mu: the eigenvalues of largest real part then cluster
+    at 0 and ARPACK does not converge (the traceback of ``lce.director=[0, 1, 0]``).  That
+    case, and any other non-convergence, falls back to the eight of largest modulus (as
+    linear_buckling), then to the dense operator on small cells; :class:`NoWrinkling` if no
+    positive multiplier exists, a :class:`SolverError` if nothing converges."""
+    import scipy.linalg as la
     import scipy.sparse.linalg as spla
 
     from lce_cli.solver import linear
@@ -305,11 +322,25 @@ def buckling_multiplier(path, state: np.ndarray, load_parameter: float,
     size = tangent0.shape[0]
     operator = spla.LinearOperator((size, size), matvec=lambda v: solve(-(k_sigma @ v)),
                                    dtype=float)
-    values, vectors = spla.eigs(operator, k=count, which="LR", tol=1e-12,
-                                v0=np.ones(size) / math.sqrt(size))
-    best = int(np.argmax(values.real))
-    if values[best].real <= 0:
-        raise RuntimeError("buckling_multiplier: the prestress does not destabilise the cell")
+    start = np.ones(size) / math.sqrt(size)
+    attempts = [dict(k=count, which="LR"), dict(k=min(size - 2, 8), which="LM")]
+    values = vectors = None
+    for options in attempts:
+        try:
+            values, vectors = spla.eigs(operator, tol=1e-12, v0=start, **options)
+            break
+        except spla.ArpackNoConvergence:
+            continue
+    if values is None:
+        if size > DENSE_BUCKLING_LIMIT:
+            raise SolverError(f"buckling_multiplier: ARPACK did not converge on the {size}-"
+                              "unknown cell (largest real part and largest modulus tried)")
+        values, vectors = la.eig(solve(-k_sigma.toarray()))
+    positive = (values.real > 1e-14 * np.abs(values).max(initial=0.0)) \
+        & (np.abs(values.imag) <= 1e-8 * np.abs(values))
+    if not np.any(positive):
+        raise NoWrinkling("buckling_multiplier: the prestress does not destabilise the cell")
+    best = int(np.argmax(np.where(positive, values.real, -np.inf)))
     mode = vectors[:, best].real
     return float(1.0 / values[best].real), mode / np.linalg.norm(mode)
 
@@ -331,7 +362,9 @@ def critical_strain_of_cell(cell: Cell, iterations: int = 2, backoff: float = 0.
     history = []
     for iteration in range(iterations):
         if iteration:
-            s0 = backoff * history[-1]
+            # never beyond the final temperature: a cell that does not buckle in the range
+            # (its prediction s > 1) is linearised at T_final, where eq. 1 still holds
+            s0 = min(backoff * history[-1], 1.0)
             state = newton(path, state, s0, **options).state
         multiplier, mode = buckling_multiplier(path, state, s0)
         history.append(s0 + multiplier)
@@ -412,7 +445,36 @@ def search_wavelength(geometry: Geometry, counts: dict, *, guess: float | None =
 PAPER = {"wavelength": 40e-6}
 
 
+# v_x = 0 on the line x = 0: the wrinkles symmetric about it (crest at x = 0); their sine
+# partners have the same eigenvalues only while x -> -x is a symmetry of the substrate
+CREST_PLANE = SymmetryPlane("crest", axis=0, position=0.0, mode="sine_wrinkle")
+
+
+def check_director(case) -> None:
+    """Refuse a director the cell cannot model, naming lce.director and what is allowed.
+
+    The cell needs the director along x, y or z: the substrate's free state must then be a
+    pure stretch (diagonal eigen-stretch), which the x-tie of the cell imposes exactly, and
+    x -> -x must map the director to +-n (the crest plane, ``CREST_PLANE``).  A tilted
+    director gives the free state a shear (F_xy or an out-of-plane shear) that the tie does
+    not carry, so the substrate would be prestressed and the film strain wrong, and (tilted in
+    x-y) breaks the crest symmetry: never computed silently."""
+    n = np.asarray(case.lce.director, dtype=float)
+    n = n / np.linalg.norm(n)
+    if int(np.sum(np.abs(n) > 1e-9)) == 1:
+        return
+    _, notes = kept_planes([CREST_PLANE], n)
+    raise CaseError(
+        f"{[float(round(v, 6)) for v in n]}: the wrinkling cell needs the director along an "
+        "axis: [1, 0, 0] (along the cell: the film is compressed and wrinkles), [0, 1, 0] "
+        "(through the thickness) or [0, 0, 1] (out of plane; both put the film in tension: "
+        "no wrinkling); a tilted director shears the substrate's free state, which the "
+        "cell's periodic tie does not carry" + (f" ({notes[0]})" if notes else ""),
+        key="lce.director")
+
+
 def build(case) -> Scene:
+    check_director(case)
     geometry = Geometry(case)
     counts = divisions(case)
     width = theory.finite_depth_critical_strain(geometry.h, geometry.H, case.film.E,
@@ -461,10 +523,6 @@ def ratio_row(case, geometry: Geometry, search: dict | None = None,
             analytic["strain_critical_bonded"], analytic["strain_critical_half_space"]]
 
 
-def _reduced_mode(cell: Cell, problem: FEProblem, mode_u: np.ndarray) -> np.ndarray:
-    return cell.reduce_displacement(problem, mode_u)
-
-
 def _follow(case, cell: Cell, problem: FEProblem, s_critical: float, strain_critical: float,
             mode_u: np.ndarray, callback) -> None:
     """Heating path on the imperfect cell with branch switching at the critical load."""
@@ -494,7 +552,7 @@ def _follow(case, cell: Cell, problem: FEProblem, s_critical: float, strain_crit
     full = problem.full_state(state, s_below)
     current = cell.amplitude(full)
     target = theory.amplitude_eq3(geometry.h, geometry.film_strain(s_next), strain_critical)
-    mode_reduced = _reduced_mode(cell, problem, mode_u)
+    mode_reduced = cell.reduce_displacement(problem, mode_u)
     predictor = state + max(target - current, 0.0) * mode_reduced
     solved = newton(problem, predictor, s_next, **options)
     record(0, s_next, solved.state, {"iterations": solved.iterations})
@@ -504,86 +562,135 @@ def _follow(case, cell: Cell, problem: FEProblem, s_critical: float, strain_crit
                      **common)
 
 
-def analyse(scene: Scene, case, recorder) -> SceneResult:
-    geometry: Geometry = scene.info["geometry"]
-    counts = scene.info["counts"]
-    load = geometry.load
-    h = geometry.h
-    analytic = analytic_values(case, geometry)
-    timing: dict[str, float] = {}
+def _write_array(recorder, name: str, data, attrs: dict) -> None:
+    """Result tables through the recorder (``recorder.write_array`` where the pipeline has
+    it, else its writer)."""
+    (getattr(recorder, "write_array", None) or recorder.writer.write_array)(name, data, attrs)
 
-    # --- wavelength selection: eps_c(W) of one-wavelength cells, minimised over W
+
+def _write_mode(recorder, index: int, fields: dict, attrs: dict) -> None:
+    (getattr(recorder, "write_mode", None) or recorder.writer.write_mode)(index, fields, attrs)
+
+
+COMPRESSION_FLOOR = 1e-10  # film strains below this are round-off of the free-stretch root
+
+
+def largest_film_compression(geometry: Geometry, samples: int = 21) -> float:
+    """The largest film strain (compression positive) over the heating range: the flat state
+    is homogeneous and known exactly, so whether the film is ever compressed is decided before
+    any eigen-solve.  A film that is never compressed cannot wrinkle (its prestress stiffens
+    the cell): the answer is "no wrinkling", not a buckling search that cannot converge."""
+    return max(geometry.film_strain(s) for s in np.linspace(0.0, 1.0, samples))
+
+
+def unstable_directions(problem: FEProblem, state: np.ndarray, s: float) -> int | None:
+    """Negative eigenvalues of the cell's tangent at a state beyond those of the stress-free
+    start (the pressure multipliers'), by Sylvester's inertia (None without an LDL^T)."""
+    from lce_cli.solver.linear import inertia
+
+    start = inertia(problem.tangent(problem.initial_state(), 0.0))
+    now = inertia(problem.tangent(state, s))
+    return None if start is None or now is None else now[1] - start[1]
+
+
+def _critical_point(scene, case, recorder, geometry, counts, timing) -> dict:
+    """Wavelength search, the H/h study and the analysis cell's critical point and mode."""
     started = time.perf_counter()
     search = search_wavelength(geometry, counts)
     timing["wavelength_search"] = time.perf_counter() - started
-    wavelength, strain_critical = search["wavelength"], search["strain_critical"]
-
-    # --- the critical strain over H/h (paper Fig. 5a): this run and substrate.ratio_study
     started = time.perf_counter()
     study = [ratio_row(case, geometry, search)]
     for ratio in case.substrate.ratio_study:
         if ratio != geometry.ratio:
-            study.append(ratio_row(case, Geometry(case, load, ratio), counts=counts))
+            study.append(ratio_row(case, Geometry(case, geometry.load, ratio), counts=counts))
     study.sort()
-    recorder.writer.write_array("ratio_study", np.array(study), {"columns": " ".join(
-        RATIO_COLUMNS)})
+    _write_array(recorder, "ratio_study", np.array(study), {"columns": " ".join(RATIO_COLUMNS)})
+    _write_array(recorder, "wavenumber_search", np.array(search["evaluations"]),
+                 {"columns": "width strain_critical load_parameter"})
     timing["ratio_study"] = time.perf_counter() - started
-
-    # --- the analysis cell: cell_wavelengths wavelengths (domain independence)
+    # the analysis cell: cell_wavelengths wavelengths (domain independence)
     n = case.geometry.cell_wavelengths
     started = time.perf_counter()
-    cell = Cell(geometry, n * wavelength, n, counts)
+    cell = Cell(geometry, n * search["wavelength"], n, counts)
     critical = critical_strain_of_cell(cell)
     timing["analysis_cell_buckling"] = time.perf_counter() - started
     mode_u = cell.expand(cell.periodic, critical["mode"])
-    wavelength_cell = cell.dominant_wavelength(mode_u)
     crest = mode_u[2 * cell.top + 1]
     mode_u /= crest[np.argmax(np.abs(crest))]  # crest of the surface deflection = +1
     s_critical = critical["s_critical"]
+    T_onset = geometry.load.temperature_at(s_critical) if s_critical <= 1 else math.nan
     vertex_mode = mode_u.reshape(-1, 2)[cell.assembler.basis.nodal_dofs[0]]
-    recorder.writer.write_mode(0, {"displacement": vertex_mode}, {
+    wavelength_cell = cell.dominant_wavelength(mode_u)
+    _write_mode(recorder, 0, {"displacement": vertex_mode}, {
         "strain_critical": critical["strain_critical"], "load_parameter": s_critical,
-        "T_onset": load.temperature_at(s_critical) if s_critical <= 1 else math.nan,
-        "wavelength": wavelength_cell, "normalisation": "surface crest u_y = 1"})
+        "T_onset": T_onset, "wavelength": wavelength_cell,
+        "normalisation": "surface crest u_y = 1"})
+    scene.info["problems"] += [cell.periodic, cell.flat]
+    return {"search": search, "cell": cell, "critical": critical, "mode_u": mode_u,
+            "vertex_mode": vertex_mode, "wavelength_cell": wavelength_cell,
+            "s_critical": s_critical, "T_onset": T_onset}
 
-    # --- post-buckling on the imperfect cell
-    amplitude0 = case.analysis.imperfection * h
-    imperfect_mesh = MeshQuad(cell.mesh.p + amplitude0 * vertex_mode.T, cell.mesh.t)
-    imperfect = Cell(geometry, n * wavelength, n, counts, mesh=imperfect_mesh, flat=False)
+
+def analyse(scene: Scene, case, recorder) -> SceneResult:
+    """Critical strain and wavelength (if the film is ever compressed), then the heating path
+    on the imperfect cell, with the run's own checks (module docstring)."""
+    geometry: Geometry = scene.info["geometry"]
+    counts, load, h = scene.info["counts"], geometry.load, geometry.h
+    n = case.geometry.cell_wavelengths
+    analytic = analytic_values(case, geometry)
+    partial = getattr(recorder, "quantities", {})
+    checks, timing = Checks(), {}
+    compression = largest_film_compression(geometry)
+    found = None
+    if compression > COMPRESSION_FLOOR:
+        found = _critical_point(scene, case, recorder, geometry, counts, timing)
+        partial.update(strain_critical=found["search"]["strain_critical"],
+                       wavelength=found["search"]["wavelength"], T_onset=found["T_onset"])
+    s_critical = found["s_critical"] if found else math.inf
+    eps_c_cell = found["critical"]["strain_critical"] if found else math.nan
+    width = n * found["search"]["wavelength"] if found else n * analytic["wavelength_no_slip"]
+
+    # --- the heating path: the imperfect cell (mode x A0) if there is a mode, else the flat one
+    amplitude0 = case.analysis.imperfection * h if found else 0.0
+    mesh = found["cell"].mesh if found else None
+    if found:
+        mesh = MeshQuad(mesh.p + amplitude0 * found["vertex_mode"].T, mesh.t)
+    imperfect = Cell(geometry, width, n, counts, mesh=mesh, flat=False)
     problem = imperfect.periodic
-    scene.info["problems"] += [cell.periodic, cell.flat, problem]
+    scene.info["problems"].append(problem)
     track: dict = {}
-    eps_c_cell = critical["strain_critical"]
 
     def callback(step, s, state, info):
         full = problem.full_state(state, s)
         eps = geometry.film_strain(s)
         values = {"film_strain": eps, "stretch_x": geometry.stretch_x(float(s)),
                   "amplitude": imperfect.amplitude(full),
-                  "amplitude_eq3": theory.amplitude_eq3(h, eps, eps_c_cell)}
-        track.setdefault("rows", []).append((s, values["film_strain"], values["amplitude"]))
+                  "amplitude_eq3": theory.amplitude_eq3(h, eps, eps_c_cell) if found
+                  else math.nan}
         recorder.record(step, s, state, values, info, problem=problem)
-        track["last"] = (s, full)
+        track["last"] = (s, state, full)
 
     started = time.perf_counter()
+    mode_u = found["mode_u"] if found else None
     _follow(case, imperfect, problem, s_critical, eps_c_cell, mode_u, callback)
     timing["post_buckling"] = time.perf_counter() - started
-    s_last, full_last = track["last"]
-    profile = imperfect.surface_deflection(full_last)
-    recorder.writer.write_array("wavenumber_search", np.array(search["evaluations"]),
-                                {"columns": "width strain_critical load_parameter"})
-
-    T_onset = load.temperature_at(s_critical) if s_critical <= 1 else math.nan
+    s_last, state_last, full_last = track["last"]
+    eps_last = geometry.film_strain(s_last)
+    amplitude_final = imperfect.amplitude(full_last)
+    T_final = load.temperature_at(1.0)
     quantities = {
-        "strain_critical": strain_critical,
-        "wavelength": wavelength,
-        "T_onset": T_onset,
+        "strain_critical": found["search"]["strain_critical"] if found else math.nan,
+        "wavelength": found["search"]["wavelength"] if found else math.nan,
+        "T_onset": found["T_onset"] if found else math.nan,
         "strain_critical_cell": eps_c_cell,
-        "wavelength_cell": wavelength_cell,
-        "film_strain_final": geometry.film_strain(s_last),
-        "amplitude_final": 0.5 * float(profile.max() - profile.min()),
-        "amplitude_eq3_final": theory.amplitude_eq3(h, geometry.film_strain(s_last), eps_c_cell),
+        "wavelength_cell": found["wavelength_cell"] if found else math.nan,
+        "film_strain_final": eps_last,
+        "amplitude_final": amplitude_final,
+        "amplitude_eq3_final": theory.amplitude_eq3(h, eps_last, eps_c_cell) if found
+        else math.nan,
     }
+    _self_checks(checks, quantities, problem, state_last, s_last, s_critical, compression,
+                 T_final, n, h)
     s_ref = geometry.load_parameter_at_strain(analytic["strain_critical_half_space"])
     reference = {
         "strain_critical": analytic["strain_critical_half_space"],
@@ -597,9 +704,54 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
              "strain_critical_cell": "1", "wavelength_cell": "m", "film_strain_final": "1",
              "amplitude_final": "m", "amplitude_eq3_final": "m"}
     extra = {"analytic": analytic, "paper": PAPER, "stage_seconds": timing,
-             "wavenumber_search": {"evaluations": len(search["evaluations"]),
-                                   "seconds": search["seconds"], "guess": search["guess"]},
-             "critical_history": critical["history"], "cell_dofs": critical["dofs"],
              "substrate_ratio": geometry.ratio, "kinematics": case.model,
-             "imperfection_amplitude": amplitude0, "divisions": counts}
+             "imperfection_amplitude": amplitude0, "divisions": counts,
+             "film_compression_max": compression, **checks.summary_extra()}
+    if found:
+        search = found["search"]
+        extra.update(wavenumber_search={"evaluations": len(search["evaluations"]),
+                                        "seconds": search["seconds"], "guess": search["guess"]},
+                     critical_history=found["critical"]["history"],
+                     cell_dofs=found["critical"]["dofs"])
     return SceneResult(quantities, units, reference, extra)
+
+
+AMPLITUDE_TOLERANCE = 0.05  # post-buckled amplitude vs eq. 3 above 1.2 eps_c (measured < 1 %)
+WIDE_CELL_TOLERANCE = 0.01  # wide cell vs one-wavelength cells: eps_c and wavelength
+
+
+def _self_checks(checks: Checks, q: dict, problem, state, s_last, s_critical, compression,
+                 T_final, wavelengths, h) -> None:
+    """What the run asserts about its own answer: no wrinkling means a stable flat state at
+    T_final (inertia); a wrinkled film has eq. 3's amplitude; a wide cell agrees with the
+    one-wavelength search."""
+    if not s_critical <= 1.0:
+        if compression <= COMPRESSION_FLOOR:
+            eps = q["film_strain_final"]
+            state_word = "in tension" if eps < -COMPRESSION_FLOOR else "unstrained"
+            checks.note(f"no wrinkling up to T_final = {T_final:.6g} degC: the film is never "
+                        f"compressed; it is {state_word} along the cell (film strain "
+                        f"{eps:.4g} at T_final)")
+        else:
+            checks.note(f"no wrinkling up to T_final = {T_final:.6g} degC: the film strain "
+                        f"reaches {compression:.4g}, below the critical strain "
+                        f"{q['strain_critical']:.4g} (T_onset null)")
+        count = unstable_directions(problem, state, s_last)
+        if count is not None:
+            checks.add("flat_state_stable_at_T_final", count == 0, float(count), 0.0,
+                       "unstable directions of the cell's tangent at the last state (inertia)")
+        return
+    eps, eps_c = q["film_strain_final"], q["strain_critical_cell"]
+    if eps >= 1.2 * eps_c:
+        error = abs(q["amplitude_final"] / q["amplitude_eq3_final"] - 1.0)
+        checks.at_most("amplitude_vs_eq3", error, AMPLITUDE_TOLERANCE,
+                       "final wrinkle amplitude against eq. 3 with the model's eps_c")
+    else:
+        checks.note(f"final film strain {eps:.4g} below 1.2 eps_c: the amplitude is not "
+                    "compared with eq. 3 (imperfection-dominated)")
+    if wavelengths > 1:
+        checks.at_most("wide_cell_strain", abs(q["strain_critical_cell"]
+                                               / q["strain_critical"] - 1.0),
+                       WIDE_CELL_TOLERANCE, "wide cell's critical strain vs the search's")
+        checks.at_most("wide_cell_wavelength", abs(q["wavelength_cell"] / q["wavelength"] - 1.0),
+                       WIDE_CELL_TOLERANCE, "wide cell's dominant wavelength vs the search's")

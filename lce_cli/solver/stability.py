@@ -121,7 +121,11 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
 
     For a saddle-point K the values are those of the displacement tangent restricted to the
     constraint kernel (module docstring). Returns ``(values ascending, vectors (n, count))``,
-    vectors M-normalized. Small problems (n <= 60) are solved densely.
+    vectors M-normalized. Small problems (n <= 60) are solved densely.  If ARPACK does not
+    converge (a cluster of eigenvalues near the shift: e.g. a film in tension, whose soft
+    spectrum is nearly degenerate), :func:`_unconverged_fallback` moves the shift and widens
+    the Krylov space, then solves densely up to ``_DENSE_FALLBACK_LIMIT`` unknowns, and only
+    then raises a :class:`SolverError` (never ARPACK's own exception).
     """
     stiffness = sp.csr_matrix(stiffness, dtype=float)
     mass = sp.csr_matrix(mass, dtype=float)
@@ -139,9 +143,12 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
             sigma -= 1e-8 * max(abs(sigma), scale)
             continue
         operator = spla.LinearOperator((size, size), matvec=solve, dtype=float)
-        values, vectors = spla.eigsh(stiffness, k=count, M=mass, sigma=sigma, which="LM",
-                                     OPinv=operator, tol=tolerance,
-                                     v0=np.ones(size) / math.sqrt(size))
+        try:
+            values, vectors = spla.eigsh(stiffness, k=count, M=mass, sigma=sigma, which="LM",
+                                         OPinv=operator, tol=tolerance,
+                                         v0=np.ones(size) / math.sqrt(size))
+        except spla.ArpackNoConvergence:
+            return _unconverged_fallback(stiffness, mass, count, sigma, tolerance)
         order = np.argsort(values)
         values, vectors = values[order], vectors[:, order]
         if values[0] >= sigma:
@@ -151,6 +158,60 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
             return values, _normalize_modes(purified, mass)
         sigma = values[0] - max(abs(values[0] - sigma), abs(values[0]), 1e-12)
     raise SolverError("lowest_eigenpairs: could not place the shift below the spectrum")
+
+
+# a dense generalized eigen-solve of this size takes seconds, not minutes: the last resort
+# before giving up on an eigenproblem ARPACK could not converge
+_DENSE_FALLBACK_LIMIT = 2500
+
+
+def _unconverged_fallback(stiffness, mass, count: int, sigma: float, tolerance: float
+                          ) -> tuple[np.ndarray, np.ndarray]:
+    """What :func:`lowest_eigenpairs` does when shift-invert Lanczos does not converge at
+    ``sigma`` (ARPACK's ``ArpackNoConvergence``: a cluster of nearly equal eigenvalues near the
+    shift, or a shift that sits on an eigenvalue).  In order: (1) a shift moved below sigma by
+    a tenth of the stiffness-to-mass scale with a wider Krylov space (more vectors, more
+    iterations), which separates a cluster; (2) the dense pencil for problems up to
+    ``_DENSE_FALLBACK_LIMIT`` unknowns; (3) a :class:`SolverError` that names the problem and,
+    from Sylvester's inertia (:func:`linear.inertia` of K - sigma M), how many eigenvalues lie
+    below the shift, so a caller that only needs the sign has it in the message."""
+    size = stiffness.shape[0]
+    diag_m = np.abs(mass.diagonal())
+    active = diag_m > 0
+    scale = float(np.median(np.abs(stiffness.diagonal()[active]) / diag_m[active])) \
+        if np.any(active) else 1.0
+    shifted = sigma - 0.1 * max(abs(sigma), scale)
+    try:
+        solve = linear.factorize(stiffness - shifted * mass)
+        operator = spla.LinearOperator((size, size), matvec=solve, dtype=float)
+        values, vectors = spla.eigsh(stiffness, k=count, M=mass, sigma=shifted, which="LM",
+                                     OPinv=operator, tol=tolerance,
+                                     ncv=min(size - 1, max(4 * count + 20, 40)),
+                                     maxiter=20 * size, v0=np.ones(size) / math.sqrt(size))
+        order = np.argsort(values)
+        values, vectors = values[order], vectors[:, order]
+        if values[0] >= shifted:
+            logger.info("lowest_eigenpairs: converged after moving the shift to %.3e", shifted)
+            purified = solve(mass @ vectors) * (values - shifted)
+            return values, _normalize_modes(purified, mass)
+    except (spla.ArpackNoConvergence, LinearSolverError):
+        pass
+    if size <= _DENSE_FALLBACK_LIMIT:
+        logger.info("lowest_eigenpairs: ARPACK did not converge; dense pencil (%d unknowns)",
+                    size)
+        values, vectors = _dense_pencil(stiffness, mass, count)
+        return values, _normalize_modes(vectors, mass)
+    below = None
+    try:
+        counts = linear.inertia(stiffness - sigma * mass)
+        below = None if counts is None else counts[1]
+    except LinearSolverError:
+        pass
+    raise SolverError(
+        f"lowest_eigenpairs: shift-invert Lanczos did not converge on {size} unknowns (shifts "
+        f"{sigma:.3e} and {shifted:.3e}); too large for the dense fallback"
+        + ("" if below is None else f"; inertia of K - shift M: {below} negative pivots "
+           "(multipliers included)"))
 
 
 @dataclass

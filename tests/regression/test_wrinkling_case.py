@@ -68,3 +68,77 @@ def test_wrinkling_plots(tmp_path):
             "buckling_mode.png"} <= names
     table = read_results(tmp_path).tables["ratio_study"]
     assert list(table[:, 0]) == [40.0, 100.0]
+
+
+def _additive_eigen_stretch(T, director_axis):
+    """The additive convention's G = I + dr n n + d(r^-1/2)(I - n n) (eq. 1, T_ref 30 degC)."""
+    dr = _r(T) - _r(30.0)
+    da = _r(T) ** -0.5 - _r(30.0) ** -0.5
+    G = np.full(3, 1.0 + da)
+    G[director_axis] = 1.0 + dr
+    return G
+
+
+def test_director_across_the_cell_is_no_wrinkling(tmp_path):
+    """Director along y (through the thickness): the substrate expands along the cell, the
+    film is in tension, and the answer is "no wrinkling up to T_final": status ok, the
+    critical quantities null (their names kept), a note, no traceback.  The film strain is the
+    closed form of the plane-strain free state with that director, F_e = diag(lx rho^1/2,
+    ly / rho, rho^1/2) with lx ly = 1 and sigma_xx = sigma_yy: lx = rho^(-3/4)."""
+    summary = run_case(CASE, out=tmp_path, overrides=[
+        "lce.director=[0,1,0]", "temperature.steps=4", "output.xdmf=false",
+        "output.plots=false"])
+    q = summary["quantities"]
+    assert summary["status"] == "ok"
+    for name in ("strain_critical", "wavelength", "T_onset", "strain_critical_cell",
+                 "wavelength_cell", "amplitude_eq3_final"):
+        assert name in q and q[name] is None
+    rho = _r(40.0) / _r(30.0)
+    assert q["film_strain_final"] == pytest.approx(1 - rho**-0.75, rel=1e-8)
+    assert q["film_strain_final"] < 0
+    assert q["amplitude_final"] < 1e-12 * 400e-9 * 100
+    assert any("no wrinkling up to T_final = 40 degC" in note for note in summary["notes"])
+    assert summary["checks"]["flat_state_stable_at_T_final"]["ok"]
+
+
+def test_tilted_director_is_refused_naming_the_key(tmp_path):
+    from lce_cli.config import CaseError
+
+    with pytest.raises(CaseError, match=r"lce\.director.*along an axis"):
+        run_case(CASE, out=tmp_path, overrides=["lce.director=[1,1,0]", "output.plots=false"])
+
+
+def test_additive_out_of_plane_director_wrinkles_at_the_finite_depth_strain(tmp_path):
+    """Off the paper: director out of plane (z), additive convention, plane strain.  The
+    additive eigen-stretch is not volume preserving (det G < 1 on heating), so the free
+    substrate shrinks in plane, equally along x and y: lx = sqrt(det G) (det F = det G, F33 =
+    1), and the film is compressed although no director lies in the cell's plane.  Expected
+    here: eps_c and the wavelength of the plate bonded to the H = 100 h layer on its rigid
+    base (the finite-depth route, minimised over the wavenumber in this test), and T_onset
+    where 1 - sqrt(det G) reaches that eps_c."""
+    from scipy.optimize import minimize_scalar
+
+    from lce_cli.theory.wrinkling_theory import bonded_plate_strain
+
+    summary = run_case(CASE, out=tmp_path, overrides=[
+        "lce.director=[0,0,1]", "lce.convention=additive", "temperature.steps=6",
+        "output.xdmf=false", "output.plots=false"])
+    q = summary["quantities"]
+    h = 400e-9
+    _, lam_inf = _half_space(h)
+    k0 = 2 * math.pi / lam_inf
+    best = minimize_scalar(lambda x: bonded_plate_strain(k0 * math.exp(x), h, 100 * h, 3.25e9,
+                                                         0.32, 0.24e6 / 3),
+                           bounds=(-1, 1), method="bounded", options={"xatol": 1e-10})
+    eps_c, lam = best.fun, 2 * math.pi / (k0 * math.exp(best.x))
+    assert summary["status"] == "ok"
+    assert q["strain_critical"] == pytest.approx(eps_c, rel=0.005)
+    assert q["wavelength"] == pytest.approx(lam, rel=0.01)
+
+    def strain(T):
+        return 1 - math.sqrt(np.prod(_additive_eigen_stretch(T, 2)))
+
+    assert q["film_strain_final"] == pytest.approx(strain(40.0), rel=1e-8)
+    T_onset = brentq(lambda T: strain(T) - q["strain_critical"], 30.0, 40.0)
+    assert q["T_onset"] == pytest.approx(T_onset, abs=0.01)
+    assert 31.0 < q["T_onset"] < 34.0  # later than along the cell (30.5 degC, additive)
