@@ -190,20 +190,22 @@ def locate_secondary(watch: InertiaWatch, newton: Callable, lowest: Callable,
     return s, mu
 
 
-def lowest_eigenvalue_of(problem) -> Callable:
+def lowest_eigenvalue_of(problem, view=None) -> Callable:
     """``lowest(state, s) -> (mu, mu_reference)``: the lowest eigenvalue of the problem's
-    tangent, with the shift below the reference state's value (computed once)."""
-    from lce_cli.solver.stability import lowest_eigenpairs
+    tangent (or of a class ``view``'s pencil at the problem's state), with the shift below
+    the reference state's value (computed once)."""
+    from lce_cli.solver.stability import lowest_eigenpairs, stability_mass, stability_tangent
 
+    view = problem if view is None else view
     reference: dict[str, float] = {}
 
     def lowest(state, s):
         if "mu" not in reference:
-            values, _ = lowest_eigenpairs(problem.tangent(problem.initial_state(), 0.0),
-                                          problem.mass(), 1)
+            values, _ = lowest_eigenpairs(
+                stability_tangent(view, problem.initial_state(), 0.0), stability_mass(view), 1)
             reference["mu"] = float(values[0])
-        values, _ = lowest_eigenpairs(problem.tangent(state, s), problem.mass(), 1,
-                                      -0.5 * abs(reference["mu"]))
+        values, _ = lowest_eigenpairs(stability_tangent(view, state, s), stability_mass(view),
+                                      1, -0.5 * abs(reference["mu"]))
         return float(values[0]), reference["mu"]
 
     return lowest

@@ -44,7 +44,7 @@ from scipy.optimize import brentq
 from skfem import MeshHex, MeshQuad
 
 from lce_cli.analysis.checks import Checks
-from lce_cli.analysis.critical import class_stage, first_critical
+from lce_cli.analysis.critical import ClassView, class_stage, first_critical
 from lce_cli.analysis.path import PathSolvers
 from lce_cli.analysis.postbuckling import (
     Events,
@@ -428,6 +428,7 @@ def _quantities_so_far(recorder) -> dict:
 def analyse(scene: Scene, case, recorder) -> SceneResult:
     from lce_cli.solver.linear import inertia
     from lce_cli.solver.newton import newton
+    from lce_cli.solver.stability import stability_tangent
 
     load, g = scene.load, case.geometry
     checks = Checks()
@@ -573,7 +574,12 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     scene.problem = problem
     track = {"peak_von_mises": 0.0, "min_axial_stress": 0.0, "in_contact": False,
              "max_amplitude": 0.0}
-    watch = InertiaWatch(problem.tangent, inertia)
+    # every class of the post-buckling model: a secondary mode may break its symmetries too
+    watched = {"post-buckling model": problem}
+    for parity_class in imperfect.classes()[1:]:
+        watched[parity_class.label] = ClassView(problem, imperfect.problem(parity_class, walls))
+    watches = {label: InertiaWatch(lambda x, s, v=view: stability_tangent(v, x, s), inertia)
+               for label, view in watched.items()}
 
     def clearance(full, s):
         return min((float(w.gap(full[: problem.assembler.n_u], s).min()) for w in walls),
@@ -600,8 +606,9 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
         values["contact_force"] = sum(st["contact_force"] for st in stats)
         values["contact_length"] = _contact_length(case, walls, full, s, perfect)
         values.update(stress_extremes(problem, full, s))
-        unstable = watch(s, state)
-        values["unstable_directions"] = math.nan if unstable is None else float(unstable)
+        counts = [w(s, state) for w in watches.values()]
+        known = [c for c in counts if c is not None]
+        values["unstable_directions"] = float(sum(known)) if known else math.nan
         track["peak_von_mises"] = max(track["peak_von_mises"], values["max_von_mises"])
         track["min_axial_stress"] = min(track["min_axial_stress"], values["min_axial_stress"])
         touching = values["contact_force"] > 0
@@ -647,16 +654,20 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
             free, free_clearance, *touch["bracket"], load, newton, newton_options(case))
     # --- secondary bifurcation on the followed branch
     quantities["T_secondary"] = math.nan
-    lowest_on_branch = lowest_eigenvalue_of(problem)
-    secondary = locate_secondary(watch, lambda x, s: solvers.newton(problem, x, s),
-                                 lambda x, s: lowest_on_branch(x, s)[0],
+    secondary_mode = None
+    for watched_label, watch in watches.items():
+        lowest = lowest_eigenvalue_of(problem, watched[watched_label])
+        found = locate_secondary(watch, lambda x, s: solvers.newton(problem, x, s),
+                                 lambda x, s, lowest=lowest: lowest(x, s)[0],
                                  tolerance=1e-4 / case.temperature.steps)
-    if secondary is not None:
-        quantities["T_secondary"] = load.temperature_at(secondary[0])
-        events.add("secondary_bifurcation", secondary[0],
+        if found is not None and not quantities["T_secondary"] <= load.temperature_at(found[0]):
+            quantities["T_secondary"] = load.temperature_at(found[0])
+            secondary_mode = watched_label
+    if secondary_mode is not None:
+        events.add("secondary_bifurcation", load.load_parameter_at(quantities["T_secondary"]),
                    f"the followed branch loses stability at T = {quantities['T_secondary']:.3f}"
-                   " degC (secondary bifurcation in the post-buckling model); the path beyond"
-                   " it is the unstable continuation")
+                   f" degC (secondary bifurcation, class {secondary_mode}); the path beyond it"
+                   " is the unstable continuation")
 
     # --- the run's own checks
     T_final_case = load.temperature_at(1.0)
@@ -678,7 +689,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     if sides:
         checks.at_most("penetration", quantities["max_penetration"] / case.contact.gap, 0.02,
                        "wall penetration over the gap: raise contact.penalty")
-    counts = [c for _, c in watch.counts if c is not None]
+    counts = [c for watch in watches.values() for _, c in watch.counts if c is not None]
     if counts:
         checks.at_most("followed_branch_stable", float(max(counts)), 0.0,
                        "negative directions of the followed branch's tangent (a secondary"
@@ -705,6 +716,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
             reference["T_first_contact"] = load.temperature_at(s_touch)
     extra = {"paper": PAPER, "stability_cost": stability_cost,
              "critical_mode": label, "stability_classes": class_values,
+             "secondary_mode": secondary_mode,
              "symmetry_planes": [p.name for p in path_model.planes],
              "post_buckling_planes": [p.name for p in post_planes],
              "mesh_divisions": divisions(case),

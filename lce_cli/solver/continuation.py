@@ -25,7 +25,7 @@ import scipy.sparse as sp
 
 from . import linear
 from .errors import ConvergenceError, LinearSolverError, StepTooSmallError
-from .newton import newton, problem_norm
+from .newton import cycling, newton, problem_norm
 
 logger = logging.getLogger(__name__)
 
@@ -404,11 +404,22 @@ def _corrector(problem, state: np.ndarray, load_parameter: float, tangent_state:
         system = _Bordered(problem.tangent(new_state, new_load), load_derivative,
                            tangent_state, corner)
         state_update, load_update = system.solve(-residual, -constraint)
-        new_state = new_state + state_update
-        new_load = new_load + load_update
-        residual = np.asarray(problem.residual(new_state, new_load), dtype=float)
+        trial_state, trial_load = new_state + state_update, new_load + load_update
+        residual = np.asarray(problem.residual(trial_state, trial_load), dtype=float)
+        trial_norm = norm(residual)
+        if cycling(norms, trial_norm):  # a toggling contact set: damp the update
+            fraction = 1.0
+            for _ in range(6):
+                fraction *= 0.5
+                damped = (new_state + fraction * state_update, new_load + fraction * load_update)
+                damped_residual = np.asarray(problem.residual(*damped), dtype=float)
+                if norm(damped_residual) < norms[-1]:
+                    (trial_state, trial_load), residual = damped, damped_residual
+                    trial_norm = norm(residual)
+                    break
+        new_state, new_load = trial_state, trial_load
         load_derivative = np.asarray(problem.load_derivative(new_state, new_load), dtype=float)
-        norms.append(norm(residual))
+        norms.append(trial_norm)
         if not np.isfinite(norms[-1]) or not np.isfinite(new_load):
             raise ConvergenceError("arclength corrector: non-finite residual", norms, new_state)
         if norms[-1] > 1e6 * max(norms[0], tolerance / rtol if rtol > 0 else norms[0]):

@@ -79,6 +79,29 @@ def reference_norm(problem, state: np.ndarray, load_parameter: float,
     return max(norm(residual), norm(load_force))
 
 
+def cycling(norms: list[float], new_norm: float) -> bool:
+    """Is Newton stuck in a cycle?  The new residual is no smaller than the last one and the
+    residual has not halved over two iterations: the signature of a penalty contact whose
+    active set toggles between two states (a Gauss point in and out of contact), where full
+    steps alternate between the same two residuals forever."""
+    return len(norms) >= 2 and new_norm >= norms[-1] and new_norm > 0.5 * norms[-2]
+
+
+def backtrack(residual_of, norm, state: np.ndarray, increment: np.ndarray, old_norm: float,
+              full: tuple, halvings: int = 6) -> tuple:
+    """The first of the steps 1/2, 1/4, ... of ``increment`` that lowers the residual norm
+    (a backtracking line search, used only to break a cycle); the full step if none does."""
+    fraction = 1.0
+    for _ in range(halvings):
+        fraction *= 0.5
+        trial = state + fraction * increment
+        residual = residual_of(trial)
+        trial_norm = norm(residual)
+        if trial_norm < old_norm:
+            return trial, residual, trial_norm
+    return full
+
+
 def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1e-9,
            atol: float = 1e-12, max_iterations: int = 25, divergence_factor: float = 1e6,
            max_growth: int = 4, reference: float | None = None,
@@ -134,9 +157,15 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
         except LinearSolverError as error:
             result = fail(f"tangent not factorizable ({error})")
             return result
-        state = state + increment
-        residual = np.asarray(problem.residual(state, load_parameter), dtype=float)
-        residual_norms.append(norm(residual))
+        trial = state + increment
+        residual = np.asarray(problem.residual(trial, load_parameter), dtype=float)
+        trial_norm = norm(residual)
+        if cycling(residual_norms, trial_norm):
+            trial, residual, trial_norm = backtrack(
+                lambda x: np.asarray(problem.residual(x, load_parameter), dtype=float), norm,
+                state, increment, residual_norms[-1], (trial, residual, trial_norm))
+        state = trial
+        residual_norms.append(trial_norm)
         if not np.isfinite(residual_norms[-1]) or not np.all(np.isfinite(state)):
             return fail("non-finite residual")
         if residual_norms[-1] > divergence_factor * max(reference, residual_norms[0]):

@@ -54,7 +54,12 @@ def test_critical_temperatures(run):
     assert abs(q["T_critical"] - euler) < tolerance
     assert abs(q["T_critical_linear"] - euler) < tolerance
     assert q["T_critical_error_estimate"] < 0.2
-    assert summary["status"] == "ok"
+    assert summary["critical_mode"] == "sideways"
+    # pressed against the wall near T_NI the beam meets a secondary bifurcation (its
+    # followed branch loses stability): the run says so (warning, T_secondary), nothing else
+    if summary["status"] != "ok":
+        assert summary["status"] == "warning" and q["T_secondary"] > q["T_first_contact"]
+        assert all(r.startswith("followed_branch_stable") for r in summary["reasons"])
 
 
 def test_post_buckling_against_elastica_before_contact(run):

@@ -75,11 +75,35 @@ def test_reference_norm_uses_load_scale():
 
 
 def test_divergence_raises_typed_error():
+    class NoRoot(Arctangent):  # R = x^2 + 1 has no real root: Newton must fail, typed
+        def residual(self, state, load_parameter):
+            return state**2 + 1.0
+
+        def tangent(self, state, load_parameter):
+            return sp.csr_matrix(np.array([[2.0 * state[0] + 1e-3]]))
+
     with pytest.raises(ConvergenceError) as info:
-        newton(Arctangent(), np.array([2.0]), 0.0)
+        newton(NoRoot(), np.array([2.0]), 0.0)
     assert len(info.value.residual_norms) >= 2
-    # and converges from inside the basin
+    # full Newton on arctan diverges from x0 = 2 (|x| grows: 2, -3.5, 13.9, ...); the
+    # backtracking that breaks a non-decreasing residual brings it back into the basin
+    assert newton(Arctangent(), np.array([2.0]), 0.0).converged
     assert newton(Arctangent(), np.array([1.0]), 0.0).converged
+
+
+def test_backtracking_breaks_a_two_cycle():
+    """A residual whose full Newton steps cycle between two points (sign(x) sqrt|x|: the
+    step from x lands at -x) converges once the cycle is damped."""
+    class Cycle(Arctangent):
+        def residual(self, state, load_parameter):
+            return np.sign(state) * np.sqrt(np.abs(state))
+
+        def tangent(self, state, load_parameter):
+            return sp.csr_matrix(np.array([[0.5 / np.sqrt(abs(state[0]))]]))
+
+    result = newton(Cycle(), np.array([1.0]), 0.0, atol=1e-6, max_iterations=60,
+                    raise_on_failure=False)
+    assert result.converged and abs(result.state[0]) < 1e-10
 
 
 def test_iteration_limit_and_no_raise():
