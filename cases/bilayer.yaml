@@ -25,10 +25,12 @@ film:
   E: 3.25 GPa
   nu: 0.32
   model: membrane         # or resolved (Q2 layer, verification only: ~4x slower)
-  bending: 100            # x D_f = E_f h^3/(12(1-nu^2)): suppresses mesh-scale wrinkling of
-                          # the compressed film (0.125 mm elements); costs <= 1 % of kappa
+  bending: auto           # regularising film bending sized from the element size and the
+                          # film's membrane force (= 100 x D_f here, D_f = E_f h^3/(12(1-nu^2)));
+                          # suppresses mesh-scale wrinkling of the compressed film; each run
+                          # reports its effect on kappa (warning above 1 %). A number: x D_f
 mesh:
-  element_size: 0.125 mm  # in-plane; with film.bending 100 the film stays smooth to 80 degC
+  element_size: 0.125 mm  # in-plane; with film.bending auto the film stays smooth to 80 degC
                           # here (at 0.25 mm it wrinkles at the element scale by 80 degC)
   thickness_elements: 2
 analysis:

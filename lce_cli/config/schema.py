@@ -386,6 +386,25 @@ class WrinklingCase(Case):
     )
 
 
+def _film_bending(value: Any) -> str | float:
+    """``auto`` (the regularisation sized from the mesh and the film's membrane force) or a
+    multiple >= 0 of the film's plate modulus D_f (the key's former, still valid meaning)."""
+    if value == "auto":
+        return "auto"
+    number = None
+    if isinstance(value, (int, float)) and not isinstance(value, bool):
+        number = float(value)
+    elif isinstance(value, str):
+        try:
+            number = float(value)
+        except ValueError:
+            number = None
+    if number is None or not math.isfinite(number) or number < 0:
+        raise _fail(f"{value!r} is not allowed; choose 'auto' (sized from the mesh) or a"
+                    " multiple >= 0 of the film's plate modulus D_f (e.g. 100; 0: none)")
+    return number
+
+
 class BilayerFilm(Film):
     """The bilayer's film: a membrane on the plate's top face, or resolved by elements."""
 
@@ -397,13 +416,18 @@ class BilayerFilm(Film):
     )
     layers: int = Field(1, ge=1, le=10_000,
                         description="elements through a resolved film (1 to 10000)")
-    bending: float = Field(
-        100.0,
-        ge=0,
-        description="membrane model: the film's bending stiffness as a multiple of its plate"
-        " modulus D_f = E_f h^3 / (12 (1 - nu^2)) (second differences of the top-surface"
-        " lattice, lce_cli.forms.membrane.GridBending); 0: none.  100 (default): suppresses the"
-        " mesh-scale wrinkling of the compressed film on 0.125 mm elements (docs/bilayer.md)",
+    bending: Annotated[float | str, BeforeValidator(_film_bending)] = Field(
+        "auto",
+        description="membrane model: the film's regularising bending stiffness (second"
+        " differences of the top-surface lattice, lce_cli.forms.membrane.GridBending), which"
+        " keeps the compressed film from wrinkling at the element scale.  auto (default): sized"
+        " from the mesh and the film's membrane force, D = 3.108 N_f (a/pi)^2 (a the in-plane"
+        " element size, N_f the laminate film's largest compressive membrane force at T_NI),"
+        " i.e. a two-element wrinkle buckles at 3.1 N_f whatever the film thickness; at least"
+        " the film's own D_f.  It equals 100 x D_f for the shipped 986 nm film on 0.125 mm"
+        " elements.  A number: that multiple of the film's plate modulus D_f = E_f h^3 /"
+        " (12 (1 - nu^2)) (the former meaning; 0: none, the bare membrane).  Every run reports"
+        " the regularisation's effect on the natural curvature (warning above 1 %)",
     )
 
 

@@ -2,7 +2,7 @@
 
 Model
 -----
-* Plate ``geometry.length`` (x, along the director) x ``geometry.width`` (y) x
+* Plate ``geometry.length`` (x; along the director [1, 0, 0]) x ``geometry.width`` (y) x
   ``geometry.thickness`` (z), incompressible neo-Hookean LCE (mixed Q2/P1disc) with the
   eigen-stretch of eq. 1 (director x, T_ref = 30 degC).  Heating contracts it along x and
   stretches it along y; the film, which carries ~37x the plate's membrane stiffness, resists
@@ -10,11 +10,19 @@ Model
   saddle; lamination theory in :mod:`lce_cli.theory.bilayer_theory`).
 * Film (``film.model``): ``membrane`` (default): a Saint-Venant-Kirchhoff membrane on the top
   face (:mod:`lce_cli.forms.membrane`): the film's bending stiffness is ~1e-4 of the plate's,
-  its membrane stiffness is not; ``film.bending`` x D_f (default 100) adds a regularising
-  bending term (:class:`lce_cli.forms.membrane.GridBending`) that keeps the compressed film
-  from wrinkling at the element scale (docs/bilayer.md, "Film bending").  ``resolved``:
+  its membrane stiffness is not; ``film.bending`` adds a regularising bending term
+  (:class:`lce_cli.forms.membrane.GridBending`) that keeps the compressed film from
+  wrinkling at the element scale (docs/bilayer.md, "Film bending"): ``auto`` (default) sizes
+  it from the element size and the film's compressive membrane force
+  (:func:`film_bending_modulus`; 100 x D_f for the shipped case), a number is that multiple
+  of the film's D_f.  Every run reports what it costs the natural curvatures
+  (``film_bending_effect``, check ``film_bending_regularisation``: warning above 1 %).
+  ``resolved``:
   ``film.layers`` Q2 hex elements through the 986 nm, compressible neo-Hookean
   (``Region(thermal=False, inv_bulk=1/kappa)``), to verify the membrane (within 1 %).
+* Director along x or y (:func:`director_axis`): ``*_parallel`` is along it,
+  ``*_perpendicular`` across; a director that breaks a mid-plane symmetry (tilted, or out of
+  the plane) is refused naming lce.director.
 * Quarter plate (the shapes keep both mid-planes as symmetry planes): u_x = 0 on x = 0,
   u_y = 0 on y = 0, u_z = 0 at the bottom centre; this removes every rigid-body motion and
   nothing else (the plate is free).  Modes antisymmetric about a mid-plane (twist) are
@@ -72,6 +80,15 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import MeshHex
 
+from lce_cli.analysis.checks import Checks
+from lce_cli.analysis.symmetry import (
+    SymmetryPlane,
+    class_fixed_dofs,
+    class_rigid_modes,
+    kept_planes,
+    parity_classes,
+)
+from lce_cli.config.errors import CaseError
 from lce_cli.forms.membrane import GridBending, MembraneFilm, plate_bending_modulus
 from lce_cli.forms.mixed import MixedAssembler
 from lce_cli.model import Constraints, FEProblem, Region
@@ -93,6 +110,24 @@ SHAPE_AXES = {0: None, 1: None, 2: "director", 3: "across"}
 FLAT_HEIGHT = 0.01  # of the plate thickness
 ROUGH = 1.0  # surface_roughness above which the film is taken as wrinkled at the mesh scale
 HALF = 0.5  # minor curvature over its natural value at the saddle/cylinder boundary
+# the quarter model's symmetry planes; a class name is the parity about x = 0, then y = 0
+PLANES = (SymmetryPlane("x0", 0, 0.0, "antisymmetric_x"),
+          SymmetryPlane("y0", 1, 0.0, "antisymmetric_y"))
+CLASSES = {c.name: c for c in parity_classes(PLANES, {frozenset({"x0", "y0"}): "twist"})}
+# the point supports that remove each rigid mode of a class (class_rigid_modes): (point, dof);
+# R_y and R_x are fixed at the top centre together with T_x / T_y at the bottom centre (they
+# always share a class: AS, SA), R_z by u_y at the corner (L/2, 0, 0)
+RIGID_SUPPORTS = {"T_z": ("bottom", 2), "T_x": ("bottom", 0), "R_y": ("top", 0),
+                  "T_y": ("bottom", 1), "R_x": ("top", 1), "R_z": ("corner", 1)}
+AXIS_NAMES = "xy"
+# film.bending: auto: a two-element wrinkle of the film buckles at this multiple of the
+# laminate film's largest compressive membrane force N_f (at T_NI).  3.108 reproduces the
+# former default 100 x D_f for the shipped 986 nm film on 0.125 mm elements, where that was
+# measured to keep the film smooth to 80 degC (docs/bilayer.md, "Film bending"); N_f hardly
+# depends on the film thickness (the stiff film's strain falls as 1/(E_f h)), so neither does
+# the modulus, whereas 100 x D_f grows as h^3 (x 127 at 5 um: the plate's curvatures halved).
+AUTO_BENDING_SAFETY = 3.108
+REGULARISATION_LIMIT = 0.01  # its effect on the natural curvatures: warning above 1 %
 PAPER = {"note": "Fig. 6 shows saddles at 70 and 80 degC for every aspect ratio drawn; no "
                  "curvature values are printed"}
 
@@ -125,12 +160,67 @@ def quarter_mesh(case) -> MeshHex:
                                np.linspace(0.0, 0.5 * width, counts["y"] + 1), z)
 
 
+def director_axis(case) -> int:
+    """The in-plane axis (0: x, 1: y) the director lies along.  The quarter model imposes
+    both mid-planes as symmetry planes and the curvatures are reported along/across the
+    director, so a director the planes do not keep (tilted in the plane, or with a component
+    out of it) is refused naming lce.director, never modelled with a symmetry it breaks."""
+    n = np.asarray(case.lce.director, dtype=float)
+    n = n / np.linalg.norm(n)
+    _, notes = kept_planes(PLANES, n)
+    if notes or abs(n[2]) > 1e-9:
+        raise CaseError(
+            f"{[float(round(v, 6)) for v in n]}: the bilayer's quarter model needs the "
+            "director in the plate's plane along x or y ([1, 0, 0] or [0, 1, 0]), so that both"
+            " mid-planes x = 0 and y = 0 are symmetry planes and the curvatures are along and"
+            " across it" + (f" ({'; '.join(notes)})" if notes else
+                            " (a director through the thickness has no in-plane axis)"),
+            key="lce.director")
+    return int(np.argmax(np.abs(n[:2])))
+
+
+def laminate_film_force(case, load, load_parameter: float, axis: int,
+                        bending_modulus: float = 0.0) -> dict:
+    """The small-strain laminate of this case at one load parameter: natural curvatures
+    (along, across the director) and the film's membrane forces (N/m, along, across)."""
+    G = load.eigen_stretch_at(load_parameter)
+    eps = [G[axis, axis] - 1.0, G[1 - axis, 1 - axis] - 1.0]
+    return theory.laminate_with_film(case.geometry.thickness, case.lce.E, case.film.thickness,
+                                     case.film.E, case.film.nu, *eps,
+                                     bending_modulus=bending_modulus)
+
+
+def film_bending_modulus(case, load, element_size: float, axis: int) -> tuple[float, dict]:
+    """The film-bending term's modulus D (N m) and how it was sized (``film.bending``).
+
+    A number: that multiple of the film's plate modulus D_f (the key's original meaning).
+    ``auto``: D = AUTO_BENDING_SAFETY x N_f x (a / pi)^2 with a the in-plane element size and
+    N_f the laminate film's largest compressive membrane force at T_NI (the largest eigen-
+    strain eq. 1 gives; at T_final when cooling): the element-scale critical force D (pi/a)^2
+    of a wrinkle two elements long is then a fixed multiple of what compresses the film,
+    whatever its thickness; never below the film's own D_f."""
+    film = case.film
+    physical = plate_bending_modulus(film.E, film.thickness, film.nu)
+    if film.bending != "auto":
+        return float(film.bending) * physical, {"rule": f"{float(film.bending):g} x D_f",
+                                                "D_f": physical}
+    heating = case.temperature.final > case.temperature.reference
+    extreme = max(1.0, load.load_parameter_at(case.lce.T_NI)) if heating else 1.0
+    forces = laminate_film_force(case, load, extreme, axis)["film_force"]
+    compression = max(0.0, -min(forces))
+    modulus = max(physical, AUTO_BENDING_SAFETY * compression * (element_size / math.pi) ** 2)
+    return modulus, {"rule": "auto", "D_f": physical, "film_force_compressive": compression,
+                     "element_size": element_size, "multiple_of_D_f": modulus / physical,
+                     "safety": AUTO_BENDING_SAFETY}
+
+
 class Plate:
     """The quarter plate's problem, its top-surface node grid and the film term."""
 
     def __init__(self, case, load=None):
         self.case = case
         self.load = load or thermal_load(case)
+        self.axis = director_axis(case)  # along the director: 0 (x) or 1 (y)
         self.length, self.width = plate_size(case)
         self.t = case.geometry.thickness
         self.counts = divisions(case)
@@ -163,9 +253,11 @@ class Plate:
         if np.any(self.top_grid < 0):
             raise RuntimeError("top-surface node grid is incomplete")
         self.grid_x, self.grid_y = xs, ys
-        self.bending = None
-        if self.membrane is not None and getattr(film, "bending", 0.0) > 0.0:
-            modulus = film.bending * plate_bending_modulus(film.E, film.thickness, film.nu)
+        self.bending, self.bending_sizing = None, {"rule": "none"}
+        element = 2.0 * max(xs[1] - xs[0], ys[1] - ys[0])  # Q2: two node spacings
+        if self.membrane is not None and getattr(film, "bending", 0.0) not in (0, 0.0):
+            modulus, self.bending_sizing = film_bending_modulus(case, self.load, element,
+                                                                self.axis)
             self.bending = GridBending(self.top_grid, (xs[1] - xs[0], ys[1] - ys[0]), modulus,
                                        film.nu, self.assembler.n_u)
             extra.append(self.bending)
@@ -176,34 +268,26 @@ class Plate:
 
     # ------------------------------------------------------------------ symmetry classes
     def class_constraints(self, name: str) -> Constraints:
-        """Constraints of symmetry class ``name`` (parity of u about x = 0, then y = 0) with
-        its rigid-body modes removed by point supports.  Reflection in x = 0 maps (u_x, u_y,
-        u_z)(x) to (-u_x, u_y, u_z)(-x): a symmetric field has u_x = 0 on the plane, an
-        antisymmetric one u_y = u_z = 0.  The full plate's rigid modes fall into the classes
-        SS: T_z; AS: T_x, R_y; SA: T_y, R_x; AA: R_z; each is fixed by one or two point dofs
-        (u_z at the bottom centre; u_x or u_y at the bottom and top centre; u_y at the corner
-        (L/2, 0, 0))."""
+        """Constraints of symmetry class ``name`` (``CLASSES``: parity of u about x = 0, then
+        y = 0) from :func:`lce_cli.analysis.symmetry.class_fixed_dofs` (a symmetric field has
+        the plane's normal component zero on it, an antisymmetric one the in-plane
+        components), with the class's rigid-body modes (``class_rigid_modes``: SS: T_z; AS:
+        T_x, R_y; SA: T_y, R_x; AA: R_z) removed by the point supports ``RIGID_SUPPORTS``."""
+        if name not in CLASSES:
+            raise ValueError(f"unknown symmetry class {name!r}; use one of {sorted(CLASSES)}")
+        parity_class = CLASSES[name]
         X = self.assembler.basis.doflocs
-        scale = max(self.length, self.width)
-        small = 1e-9 * scale
-        on_x0, on_y0 = np.flatnonzero(np.abs(X[0]) < small), np.flatnonzero(np.abs(X[1]) < small)
+        small = 1e-9 * max(self.length, self.width)
         axis_nodes = np.abs(X[0]) + np.abs(X[1]) < small
-        bottom = np.flatnonzero(axis_nodes & (np.abs(X[2]) < small))
-        top = np.flatnonzero(axis_nodes & (np.abs(X[2] - self.t) < small))
-        fixed = [3 * on_x0] if name[0] == "S" else [3 * on_x0 + 1, 3 * on_x0 + 2]
-        fixed += [3 * on_y0 + 1] if name[1] == "S" else [3 * on_y0, 3 * on_y0 + 2]
-        if name == "SS":
-            fixed.append(3 * bottom + 2)
-        elif name == "AS":
-            fixed += [3 * bottom, 3 * top]
-        elif name == "SA":
-            fixed += [3 * bottom + 1, 3 * top + 1]
-        elif name == "AA":
-            corner = np.flatnonzero((np.abs(X[0] - 0.5 * self.length) < small)
-                                    & (np.abs(X[1]) < small) & (np.abs(X[2]) < small))
-            fixed.append(3 * corner + 1)
-        else:
-            raise ValueError(f"unknown symmetry class {name!r}; use SS, AS, SA or AA")
+        points = {
+            "bottom": np.flatnonzero(axis_nodes & (np.abs(X[2]) < small)),
+            "top": np.flatnonzero(axis_nodes & (np.abs(X[2] - self.t) < small)),
+            "corner": np.flatnonzero((np.abs(X[0] - 0.5 * self.length) < small)
+                                     & (np.abs(X[1]) < small) & (np.abs(X[2]) < small))}
+        fixed = [class_fixed_dofs(X, 3, parity_class, small)]
+        for mode in class_rigid_modes(parity_class, 3):
+            point, component = RIGID_SUPPORTS[mode]
+            fixed.append(3 * points[point] + component)
         return Constraints(self.assembler.n_u, np.unique(np.concatenate(fixed)))
 
     def stability_view(self, name: str):
@@ -255,16 +339,19 @@ class Plate:
         jumps = [np.abs(np.diff(raw[interior], n=2, axis=axis)).max(initial=0.0)
                  for raw, axis in ((raw_xx, 0), (raw_yy, 1))]
         roughness = float(max(jumps) / scale) if scale > 0 else 0.0
-        return {"surface_roughness": roughness,
-                "curvature_parallel_overall": overall[0],
-                "curvature_perpendicular_overall": overall[1],
-                "curvature_parallel": float(kxx[0, 0]),
-                "curvature_perpendicular": float(kyy[0, 0]),
-                "curvature_parallel_mean": float(np.sum(weights * kxx[interior])),
-                "curvature_perpendicular_mean": float(np.sum(weights * kyy[interior])),
-                "curvature_parallel_edge": float(kxx[0, -1]),
-                "curvature_perpendicular_edge": float(kyy[-1, 0]),
-                "height": height}
+        # measured along the grid axes x, y; reported along (parallel) and across
+        # (perpendicular) the director, whichever axis it lies on
+        by_axis = {"": (float(kxx[0, 0]), float(kyy[0, 0])),
+                   "_mean": (float(np.sum(weights * kxx[interior])),
+                             float(np.sum(weights * kyy[interior]))),
+                   "_edge": (float(kxx[0, -1]), float(kyy[-1, 0])),
+                   "_overall": (overall[0], overall[1])}
+        along, across = self.axis, 1 - self.axis
+        values = {"surface_roughness": roughness, "height": height}
+        for suffix, pair in by_axis.items():
+            values[f"curvature_parallel{suffix}"] = pair[along]
+            values[f"curvature_perpendicular{suffix}"] = pair[across]
+        return values
 
     def total_energy(self, state: np.ndarray, load_parameter: float) -> float:
         """Stored energy of the quarter plate (LCE + film), J.  The LCE part is the mixed
@@ -281,7 +368,8 @@ class Plate:
         """Lamination-theory (small strain) and finite-strain natural curvatures of the film."""
         case = self.case
         G = self.load.eigen_stretch_at(load_parameter)
-        eps_par, eps_perp = theory.eigen_strains(G)
+        along, across = self.axis, 1 - self.axis
+        eps_par, eps_perp = G[along, along] - 1.0, G[across, across] - 1.0
         if abs(eps_par) < 1e-12:
             return {"laminate": (0.0, 0.0), "finite": (0.0, 0.0), "eigen_strain": (0.0, 0.0)}
         small = theory.natural_curvature_small_strain(
@@ -289,8 +377,39 @@ class Plate:
             eps_par, eps_perp)
         finite = theory.natural_curvature_finite_strain(
             self.t, shear_modulus(case.lce.E, 0.5), case.film.thickness, case.film.E,
-            case.film.nu, G)["kappa"]
-        return {"laminate": small, "finite": finite, "eigen_strain": (eps_par, eps_perp)}
+            case.film.nu, G)["kappa"]  # (k_x, k_y): to along, across the director
+        return {"laminate": small, "finite": (finite[along], finite[across]),
+                "eigen_strain": (eps_par, eps_perp)}
+
+    def regularisation_effect(self, load_parameter: float) -> dict:
+        """What the film-bending term costs the natural curvatures at one load parameter: the
+        finite-strain route (the FE's own reference) with the term's modulus D against the
+        same route with the film's physical D_f, and the A-B-D laminate with D - D_f added
+        (its film layer already has D_f).  ``effect``: the larger relative change of the
+        two curvatures on the finite-strain route (the check's value)."""
+        if self.bending is None:
+            return {"effect": 0.0, "effect_laminate": 0.0, "modulus": 0.0}
+        case, D = self.case, self.bending.modulus
+        D_f = plate_bending_modulus(case.film.E, case.film.thickness, case.film.nu)
+        G = self.load.eigen_stretch_at(load_parameter)
+        along, across = self.axis, 1 - self.axis
+        if abs(G[along, along] - 1.0) < 1e-12:
+            return {"effect": 0.0, "effect_laminate": 0.0, "modulus": D}
+
+        def finite(modulus):
+            k = theory.FiniteStrainBilayer(self.t, shear_modulus(case.lce.E, 0.5),
+                                           case.film.thickness, case.film.E, case.film.nu, G,
+                                           bending_modulus=modulus).solve()["kappa"]
+            return np.array([k[along], k[across]])
+
+        with_term, physical = finite(D), finite(D_f)
+        laminate = [np.array(laminate_film_force(case, self.load, load_parameter, self.axis,
+                                                 modulus)["kappa"])
+                    for modulus in (max(D - D_f, 0.0), 0.0)]
+        return {"effect": float(np.max(np.abs(with_term / physical - 1.0))),
+                "effect_laminate": float(np.max(np.abs(laminate[0] / laminate[1] - 1.0))),
+                "curvatures_with_term": with_term.tolist(),
+                "curvatures_physical_film": physical.tolist(), "modulus": D}
 
 
 def smooth(values: np.ndarray) -> np.ndarray:
@@ -451,101 +570,136 @@ def follow_heating(plate: Plate, case, callback, monitor=None) -> dict:
     return states
 
 
-def analyse(scene: Scene, case, recorder) -> SceneResult:
-    plate: Plate = scene.info["plate"]
-    load = plate.load
-    timing: dict[str, float] = {}
-    tracker = (EigenTracker(plate, case.study.eigenvalues, case.study.symmetry_classes,
-                            lanczos_at=heating_targets(case, plate.load))
-               if case.analysis.stability else None)
-    rows: list[dict] = []
-    last = {}
+CURVATURE_NAMES = ["curvature_parallel", "curvature_perpendicular", "curvature_parallel_mean",
+                   "curvature_perpendicular_mean", "curvature_parallel_overall",
+                   "curvature_perpendicular_overall"]
+PER_TEMPERATURE = CURVATURE_NAMES + [
+    "shape_code", "perpendicular_fraction", "perpendicular_fraction_overall",
+    "curvature_parallel_finite_strain", "curvature_perpendicular_finite_strain",
+    "curvature_parallel_laminate", "curvature_perpendicular_laminate"]
 
-    def callback(step, s, state, info):
-        values = path_values(plate, state, s)
-        if tracker is not None and tracker.rows and tracker.rows[-1][0] == s:
-            ratios = tracker.ratios()[-1]
-            values["lowest_eigenvalue"] = float(np.nanmin(tracker.rows[-1][1:]))
-            values["eigenvalue_ratio"] = float(np.nanmin(ratios))
-            for name, mu, ratio, count in zip(tracker.classes, tracker.rows[-1][1:], ratios,
-                                              tracker.unstable[-1], strict=True):
-                values[f"lowest_eigenvalue_{name}"] = mu
-                values[f"eigenvalue_ratio_{name}"] = float(ratio)
-                values[f"unstable_directions_{name}"] = (math.nan if count is None
-                                                         else float(count))
-        rows.append({"load_parameter": s, "temperature": load.temperature_at(s), **values})
-        recorder.record(step, s, state, values, info)
-        last["state"], last["s"] = state, s
 
-    started = time.perf_counter()
-    states = follow_heating(plate, case, callback, tracker)
-    timing["heating_path"] = time.perf_counter() - started
+def _stability_values(tracker, s) -> dict:
+    """The tracker's row at s as path values (empty if it has none there)."""
+    if tracker is None or not tracker.rows or tracker.rows[-1][0] != s:
+        return {}
+    ratios = tracker.ratios()[-1]
+    values = {"lowest_eigenvalue": float(np.nanmin(tracker.rows[-1][1:])),
+              "eigenvalue_ratio": float(np.nanmin(ratios))}
+    for name, mu, ratio, count in zip(tracker.classes, tracker.rows[-1][1:], ratios,
+                                      tracker.unstable[-1], strict=True):
+        values[f"lowest_eigenvalue_{name}"] = mu
+        values[f"eigenvalue_ratio_{name}"] = float(ratio)
+        values[f"unstable_directions_{name}"] = math.nan if count is None else float(count)
+    return values
 
-    quantities, units, reference = {}, {}, {}
-    roughest = max(rows, key=lambda row: row["surface_roughness"])
-    quantities["surface_roughness_max"] = roughest["surface_roughness"]
-    units["surface_roughness_max"] = "1"
-    if roughest["surface_roughness"] > ROUGH:
-        import warnings
 
-        first = next(row for row in rows if row["surface_roughness"] > ROUGH)
-        warnings.warn(f"the film surface is rough at the element scale from "
-                      f"{first['temperature']:.1f} degC (surface_roughness up to "
-                      f"{roughest['surface_roughness']:.2g} > {ROUGH:g}): the compressed film "
-                      "wrinkles on this mesh; raise film.bending or refine mesh.element_size "
-                      "(docs/bilayer.md)", stacklevel=2)
-    extra: dict = {"paper": PAPER, "divisions": plate.counts, "film_model": case.film.model,
-                   "length": plate.length, "width": plate.width,
-                   "aspect_ratio": plate.length / plate.width,
-                   "shape_rule": "flat: height < 1 % of t; saddle: mean curvatures of "
-                                 "opposite sign, each >= 1/2 of its natural (finite-strain) "
-                                 "value; else cylinder along the larger mean curvature",
-                   "curvature_surface": "top (film) surface, positive convex toward the film"}
+def _report(rows: list[dict], states: dict, load) -> tuple[dict, dict, dict, dict]:
+    """Quantities, units, reference and the shapes from the path rows: the final state's,
+    and each report temperature's under a ``_<T>`` suffix."""
     by_s = {row["load_parameter"]: row for row in rows}
     final = by_s[1.0]
-    names = ["curvature_parallel", "curvature_perpendicular", "curvature_parallel_mean",
-             "curvature_perpendicular_mean", "curvature_parallel_overall",
-             "curvature_perpendicular_overall"]
-    for name in names:
-        quantities[name] = final[name]
-        units[name] = "1/m"
-    quantities["shape_code"] = final["shape_code"]
-    units["shape_code"] = "1"
-    for name in ("perpendicular_fraction", "perpendicular_fraction_overall"):
-        quantities[name] = final[name]
-        units[name] = "1"
-    quantities["curvature_ratio"] = final["curvature_perpendicular_mean"] / \
-        final["curvature_parallel_mean"] if final["curvature_parallel_mean"] else math.nan
-    units["curvature_ratio"] = "1"
+    quantities = {name: final[name] for name in CURVATURE_NAMES + [
+        "shape_code", "perpendicular_fraction", "perpendicular_fraction_overall"]}
+    units = {name: "1/m" for name in CURVATURE_NAMES}
+    units.update(shape_code="1", perpendicular_fraction="1", perpendicular_fraction_overall="1",
+                 curvature_ratio="1", surface_roughness_max="1")
+    quantities["surface_roughness_max"] = max(row["surface_roughness"] for row in rows)
+    quantities["curvature_ratio"] = (final["curvature_perpendicular_mean"]
+                                     / final["curvature_parallel_mean"]
+                                     if final["curvature_parallel_mean"] else math.nan)
+    reference = {}
     for key in ("parallel", "perpendicular"):
         reference[f"curvature_{key}"] = final[f"curvature_{key}_finite_strain"]
         reference[f"curvature_{key}_mean"] = final[f"curvature_{key}_finite_strain"]
-        quantities[f"curvature_{key}_laminate"] = final[f"curvature_{key}_laminate"]
-        quantities[f"curvature_{key}_finite_strain"] = final[f"curvature_{key}_finite_strain"]
-        units[f"curvature_{key}_laminate"] = units[f"curvature_{key}_finite_strain"] = "1/m"
-    extra["shape"] = shape_name(final["shape_code"])
-    extra["shape_axis"] = SHAPE_AXES[int(final["shape_code"])]
+        for route in ("laminate", "finite_strain"):
+            quantities[f"curvature_{key}_{route}"] = final[f"curvature_{key}_{route}"]
+            units[f"curvature_{key}_{route}"] = "1/m"
     shapes = {}
     for s in states:
         row = by_s[s]
         T = round(load.temperature_at(s), 6)
         tag = f"{T:g}".replace(".", "p")
-        for name in names + ["shape_code", "perpendicular_fraction",
-                             "perpendicular_fraction_overall",
-                             "curvature_parallel_finite_strain",
-                             "curvature_perpendicular_finite_strain",
-                             "curvature_parallel_laminate", "curvature_perpendicular_laminate"]:
+        for name in PER_TEMPERATURE:
             quantities[f"{name}_{tag}"] = row[name]
             units[f"{name}_{tag}"] = units.get(name, "1/m" if "curvature" in name else "1")
         shapes[f"{T:g}"] = shape_name(row["shape_code"])
-    extra["shapes"] = shapes
+    return quantities, units, reference, shapes
 
+
+def _self_checks(checks: Checks, plate: Plate, rows: list[dict], stability: dict | None,
+                 regularisation: dict) -> None:
+    """The run's own invariants: the film stays smooth (surface roughness), no symmetry class
+    loses stability to the film's element-scale wrinkling, and the film-bending
+    regularisation costs the natural curvatures at most 1 %."""
+    roughest = max(rows, key=lambda row: row["surface_roughness"])
+    first = next((row for row in rows if row["surface_roughness"] > ROUGH), None)
+    checks.at_most("surface_roughness", roughest["surface_roughness"], ROUGH,
+                   "the film surface is rough at the element scale"
+                   + (f" from {first['temperature']:.1f} degC" if first else "")
+                   + ": the compressed film wrinkles on this mesh; raise film.bending or refine"
+                   " mesh.element_size (docs/bilayer.md)")
+    if stability is not None:
+        film_modes = [name for name, c in stability["crossings"].items()
+                      if str(c.get("kind", "")).startswith("film wrinkling")]
+        checks.add("film_mode_crossing", not film_modes, ",".join(film_modes) or "none", "none",
+                   "a symmetry class turns unstable by the film's element-scale wrinkling (a "
+                   "regularisation limit, not a plate bifurcation): raise film.bending or "
+                   "refine mesh.element_size")
+    checks.at_most("film_bending_regularisation", regularisation["effect"],
+                   REGULARISATION_LIMIT,
+                   f"the film-bending term ({plate.bending_sizing['rule']}) changes the natural "
+                   "(finite-strain) curvatures at T_final by more than 1 %; lower film.bending "
+                   "or use film.bending: auto")
+    axis = AXIS_NAMES[plate.axis]
+    if axis != "x":
+        checks.note(f"director along {axis}: curvature_parallel is the {axis}-curvature, "
+                    f"curvature_perpendicular the {AXIS_NAMES[1 - plate.axis]}-curvature")
+
+
+def analyse(scene: Scene, case, recorder) -> SceneResult:
+    """Heating path with stability in every class, the shapes, and the run's checks."""
+    plate: Plate = scene.info["plate"]
+    load = plate.load
+    partial = getattr(recorder, "quantities", {})
+    timing: dict[str, float] = {}
+    tracker = (EigenTracker(plate, case.study.eigenvalues, case.study.symmetry_classes,
+                            lanczos_at=heating_targets(case, plate.load))
+               if case.analysis.stability else None)
+    rows: list[dict] = []
+
+    def callback(step, s, state, info):
+        values = {**path_values(plate, state, s), **_stability_values(tracker, s)}
+        rows.append({"load_parameter": s, "temperature": load.temperature_at(s), **values})
+        recorder.record(step, s, state, values, info)
+        partial.update({name: values[name] for name in CURVATURE_NAMES})
+
+    started = time.perf_counter()
+    states = follow_heating(plate, case, callback, tracker)
+    timing["heating_path"] = time.perf_counter() - started
+    quantities, units, reference, shapes = _report(rows, states, load)
+    final = rows[-1]
+    regularisation = plate.regularisation_effect(1.0)
+    quantities["film_bending_effect"] = regularisation["effect"]
+    units["film_bending_effect"] = "1"
+    extra: dict = {"paper": PAPER, "divisions": plate.counts, "film_model": case.film.model,
+                   "length": plate.length, "width": plate.width,
+                   "aspect_ratio": plate.length / plate.width,
+                   "director_axis": AXIS_NAMES[plate.axis],
+                   "curvature_axes": {"parallel": AXIS_NAMES[plate.axis],
+                                      "perpendicular": AXIS_NAMES[1 - plate.axis]},
+                   "film_bending": {**plate.bending_sizing, **regularisation},
+                   "shape_rule": "flat: height < 1 % of t; saddle: mean curvatures of "
+                                 "opposite sign, each >= 1/2 of its natural (finite-strain) "
+                                 "value; else cylinder along the larger mean curvature",
+                   "curvature_surface": "top (film) surface, positive convex toward the film",
+                   "shape": shape_name(final["shape_code"]),
+                   "shape_axis": SHAPE_AXES[int(final["shape_code"])], "shapes": shapes}
     if tracker is not None:
         summary_q, summary_u, extra["stability"] = stability_summary(tracker, load, case,
                                                                      recorder)
         quantities.update(summary_q)
         units.update(summary_u)
-
     if case.study.competing_shape:
         started = time.perf_counter()
         competing = competing_shape(plate, case, states[1.0], final)
@@ -553,7 +707,9 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
         extra["competing_shape"] = competing
         quantities["competing_same_state"] = float(competing["same_state"])
         units["competing_same_state"] = "1"
-    extra["stage_seconds"] = timing
+    checks = Checks()
+    _self_checks(checks, plate, rows, extra.get("stability"), regularisation)
+    extra.update(stage_seconds=timing, **checks.summary_extra())
     return SceneResult(quantities, units, reference, extra)
 
 
@@ -627,7 +783,7 @@ def competing_shape(plate: Plate, case, path_state: np.ndarray, path_values_fina
     problem = plate.problem
     problem._plate_thickness = plate.t
     natural = plate.natural(1.0)["finite"]
-    start = cylinder_state(plate, natural[1], 1, 1.0)
+    start = cylinder_state(plate, natural[1], 1 - plate.axis, 1.0)  # across the director
     start_values = plate.curvatures(problem.full_state(start, 1.0))
     state, info = relax(problem, start, 1.0)
     values = path_values(plate, state, 1.0)

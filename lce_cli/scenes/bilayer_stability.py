@@ -113,7 +113,9 @@ def stability_summary(tracker: EigenTracker, load, case, recorder) -> tuple[dict
     quantities: dict[str, float] = {}
     units: dict[str, str] = {}
     table = np.array(tracker.rows)
-    recorder.writer.write_array("eigenvalues", table,
+    write_array = getattr(recorder, "write_array", None) or recorder.writer.write_array
+    write_mode = getattr(recorder, "write_mode", None) or recorder.writer.write_mode
+    write_array("eigenvalues", table,
                                 {"columns": "load_parameter " + " ".join(
                                     f"mu_{name}" for name in tracker.classes)})
     ratios = tracker.ratios()
@@ -137,7 +139,7 @@ def stability_summary(tracker: EigenTracker, load, case, recorder) -> tuple[dict
         view = tracker.views[name]
         owner = getattr(view, "stability_problem", view)
         u = _mode_displacement(owner, critical.mode)
-        recorder.writer.write_mode(len(crossings) - 1, {"displacement": u},
+        write_mode(len(crossings) - 1, {"displacement": u},
                                    {"symmetry_class": name, **crossings[name]})
     for name, (points, counts) in tracker.inertia_brackets.items():
         if name in crossings:
@@ -156,7 +158,7 @@ def stability_summary(tracker: EigenTracker, load, case, recorder) -> tuple[dict
     first = min(crossings.values(), key=lambda c: c["load_parameter"], default=None)
     stability = {
         "classes": list(tracker.classes),
-        "class_meaning": "parity of the displacement about x = 0 (across the director), "
+        "class_meaning": "parity of the displacement about x = 0, "
                          "then y = 0: S symmetric, A antisymmetric; the path is SS",
         "crossings": crossings,
         "crossing": first,

@@ -160,6 +160,31 @@ def natural_curvature_small_strain(t_s: float, E_s: float, h: float, E_f: float,
     return float(result["kappa"][0]), float(result["kappa"][1])
 
 
+def laminate_with_film(t_s: float, E_s: float, h: float, E_f: float, nu_f: float,
+                       eps_par: float, eps_perp: float, nu_s: float = 0.5,
+                       bending_modulus: float = 0.0) -> dict:
+    """The free A-B-D laminate LCE + film with an optional film-bending term ``bending_modulus``
+    D (N m, added as D [[1, nu_f], [nu_f, 1]] to the laminate's D matrix: the uniform-curvature
+    value of the FE's regularising term).  Returns ``kappa`` (along, across the eigen-strain
+    axes, 1/m), the film's mid-plane ``film_strain`` and its membrane forces ``film_force``
+    (N/m, negative in compression).  Why the force: a stiff film's strain falls as 1/(E_f h)
+    while the force it carries hardly changes with h, so the force, not the film's own bending
+    stiffness, measures what a regularisation must hold against."""
+    eps_star = np.array([eps_par, eps_perp])
+    A, B, D, N_star, M_star = laminate_matrices([
+        (0.0, t_s, E_s, nu_s, eps_star),
+        (t_s, t_s + h, E_f, nu_f, np.zeros(2)),
+    ])
+    D = D + bending_modulus * np.array([[1.0, nu_f], [nu_f, 1.0]])
+    solution = np.linalg.solve(np.block([[A, B], [B, D]]), np.concatenate([N_star, M_star]))
+    eps0, kappa = solution[:2], solution[2:]
+    film_strain = eps0 + (t_s + 0.5 * h) * kappa
+    force = plane_stress_stiffness(E_f, nu_f) @ film_strain * h
+    return {"kappa": (float(kappa[0]), float(kappa[1])),
+            "film_strain": (float(film_strain[0]), float(film_strain[1])),
+            "film_force": (float(force[0]), float(force[1]))}
+
+
 def curved_axis(axis) -> int:
     """Index (0: x, along the director; 1: y, across it) of a cylinder's curved axis, from
     ``"x"``/``"parallel"``/0 or ``"y"``/``"perpendicular"``/1."""
@@ -393,6 +418,7 @@ __all__ = [
     "inextensible_film_curvature",
     "laminate_curvatures",
     "laminate_matrices",
+    "laminate_with_film",
     "natural_curvature_finite_strain",
     "natural_curvature_small_strain",
     "plane_stress_stiffness",

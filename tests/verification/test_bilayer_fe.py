@@ -1,8 +1,8 @@
 """Bilayer FE against independent routes: small-plate curvatures vs A-B-D lamination theory
 and the finite-strain route (computed here), and the membrane film vs a resolved Q2 film.
 The membrane is checked without the bending regularisation (film.bending=0: the model the
-theory describes), and the default regularised film (100 x D_f) against it: its documented
-cost is below 1 % of the curvatures."""
+theory describes), and the default regularised film (film.bending auto, 100 x D_f on this mesh)
+against it: its documented cost is below 1 % of the curvatures."""
 
 import pytest
 
@@ -56,7 +56,9 @@ def test_membrane_matches_resolved_film_within_one_percent(membrane):
 def test_default_film_bending_costs_below_one_percent(membrane):
     _, values = membrane
     case, regularised = solve(SMALL[:-1])
-    assert case.film.bending == 100
+    assert case.film.bending == "auto"  # sized from the mesh: 100 x D_f on this mesh
+    D_f = 3.25e9 * 986e-9**3 / (12 * (1 - 0.32**2))
+    assert B.Plate(case).bending.modulus == pytest.approx(100 * D_f, rel=1e-3)
     for key in ("curvature_parallel", "curvature_perpendicular", "curvature_parallel_mean",
                 "curvature_perpendicular_mean"):
         assert regularised[key] == pytest.approx(values[key], rel=0.01), key
