@@ -33,7 +33,7 @@ Model
   the others are the twist and mixed modes the quarter path cannot show): the number of
   unstable directions by the inertia of an LDL^T (rigorous; a change is bisected) and the
   lowest eigenvalue by shift-invert Lanczos (every step for SS, at the report temperatures for
-  the others; a sign change is refined with ``locate_critical``).  A bifurcation shows as a
+  the others; a sign change is refined with ``locate_class_crossing``).  A bifurcation shows as a
   crossing, a smooth transition as none.
 
 Curvatures (1/m) are measured on the deformed top surface (the film; in the resolved model

@@ -24,7 +24,7 @@ if TYPE_CHECKING:  # the Plate builds the class views; imported for the annotati
 
 class EigenTracker:
     """Lowest eigenvalues of every tracked symmetry class at every converged step; the first
-    sign change of each class's lowest eigenvalue is kept as a bracket for locate_critical."""
+    sign change of each class's lowest eigenvalue is kept as a bracket for locate_class_crossing."""
 
     def __init__(self, plate: Plate, count: int, classes=("SS",), lanczos_at=None):
         from lce_cli.solver.stability import stability_mass
@@ -109,7 +109,8 @@ class EigenTracker:
 def stability_summary(tracker: EigenTracker, load, case, recorder) -> tuple[dict, dict, dict]:
     """Quantities, units and the summary's ``stability`` entry from a finished tracker: the
     eigenvalue table written to results.h5, each class's minimum ratio, every crossing refined
-    (Lanczos sign change: ``locate_critical``, its mode written; inertia change: bisection)."""
+    (Lanczos sign change: :func:`locate_class_crossing`, its mode written; inertia change:
+    bisection, an integer count has no sign change to interpolate)."""
     quantities: dict[str, float] = {}
     units: dict[str, str] = {}
     table = np.array(tracker.rows)
@@ -127,18 +128,13 @@ def stability_summary(tracker: EigenTracker, load, case, recorder) -> tuple[dict
         units[f"lowest_eigenvalue_min_ratio_{name}"] = "1"
         if name not in tracker.brackets:
             continue
-        from lce_cli.solver.stability import locate_critical
-
-        points, mus = tracker.brackets[name]
-        critical = locate_critical(tracker.views[name], points, eigenvalues=mus,
-                                   mass=tracker.masses[name],
-                                   newton_options=newton_options(case))
-        crossings[name] = {"load_parameter": critical.load_parameter,
-                           "temperature": load.temperature_at(critical.load_parameter),
-                           "eigenvalue": critical.eigenvalue}
+        s_cross, mu_cross, mode = locate_class_crossing(tracker, name, case)
+        crossings[name] = {"load_parameter": s_cross,
+                           "temperature": load.temperature_at(s_cross),
+                           "eigenvalue": mu_cross}
         view = tracker.views[name]
         owner = getattr(view, "stability_problem", view)
-        u = _mode_displacement(owner, critical.mode)
+        u = _mode_displacement(owner, mode)
         write_mode(len(crossings) - 1, {"displacement": u},
                                    {"symmetry_class": name, **crossings[name]})
     for name, (points, counts) in tracker.inertia_brackets.items():
@@ -177,6 +173,33 @@ def stability_summary(tracker: EigenTracker, load, case, recorder) -> tuple[dict
     quantities["eigenvalue_crossings"] = float(len(crossings))
     units["eigenvalue_crossings"] = "1"
     return quantities, units, stability
+
+
+def locate_class_crossing(tracker: EigenTracker, name: str, case,
+                          tolerance: float = 1e-6) -> tuple[float, float, np.ndarray]:
+    """Where class ``name``'s lowest Lanczos eigenvalue changes sign inside the tracker's
+    bracket, by the package's one sign-change routine
+    (:func:`lce_cli.analysis.critical.locate_crossing`): each evaluation a Newton solve of the
+    path from the nearer bracket end, then the class's eigen-solve.  Returns (s, mu, mode)."""
+    from lce_cli.analysis.critical import locate_crossing
+    from lce_cli.solver.newton import newton
+    from lce_cli.solver.stability import lowest_eigenpairs, stability_tangent
+
+    view, mass = tracker.views[name], tracker.masses[name]
+    (s_a, x_a), (s_b, x_b) = tracker.brackets[name][0]
+    mu_a, mu_b = tracker.brackets[name][1]
+
+    def evaluate(s, start):
+        state = newton(tracker.path_problem, start[0], s, **newton_options(case)).state
+        values, vectors = lowest_eigenpairs(stability_tangent(view, state, s), mass, 1)
+        return float(values[0]), (state, vectors[:, 0])
+
+    lower = (s_a, mu_a, (x_a, None))
+    upper = (s_b, mu_b, (x_b, None))
+    s, mu, (state, mode) = locate_crossing(evaluate, lower, upper, tolerance)
+    if mode is None:  # an end of the bracket was the closest: its mode was not kept
+        mu, (state, mode) = evaluate(s, (state, None))
+    return float(s), float(mu), mode
 
 
 FILM_MODE_ROUGHNESS = 0.1  # zig-zag above which an unstable mode is the film's (< ~10 nodes)
