@@ -646,11 +646,13 @@ def _self_checks(checks: Checks, plate: Plate, rows: list[dict], stability: dict
                    "a symmetry class turns unstable by the film's element-scale wrinkling (a "
                    "regularisation limit, not a plate bifurcation): raise film.bending or "
                    "refine mesh.element_size")
+    rule = plate.bending_sizing["rule"]
+    remedy = ("refine mesh.element_size (the auto modulus grows as the element size squared)"
+              if rule == "auto" else "lower film.bending or use film.bending: auto")
     checks.at_most("film_bending_regularisation", regularisation["effect"],
                    REGULARISATION_LIMIT,
-                   f"the film-bending term ({plate.bending_sizing['rule']}) changes the natural "
-                   "(finite-strain) curvatures at T_final by more than 1 %; lower film.bending "
-                   "or use film.bending: auto")
+                   f"the film-bending term ({rule}) changes the natural (finite-strain) "
+                   f"curvatures at T_final by more than 1 %; {remedy}")
     axis = AXIS_NAMES[plate.axis]
     if axis != "x":
         checks.note(f"director along {axis}: curvature_parallel is the {axis}-curvature, "
