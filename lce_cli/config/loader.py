@@ -79,10 +79,36 @@ _UniqueKeyLoader.add_implicit_resolver(
 )
 
 
+MAX_EXPANDED_VALUES = 100_000
+
+
+def _expanded_size(data: Any, memo: dict[int, int]) -> int:
+    """How many values ``data`` holds once its aliases are expanded (shared parts counted
+    each time they appear, computed once each)."""
+    key = id(data)
+    if key in memo:
+        return memo[key]
+    if isinstance(data, Mapping):
+        size = 1 + sum(_expanded_size(k, memo) + _expanded_size(v, memo)
+                       for k, v in data.items())
+    elif isinstance(data, (list, tuple)):
+        size = 1 + sum(_expanded_size(item, memo) for item in data)
+    else:
+        size = 1
+    memo[key] = size
+    return size
+
+
 def parse_yaml(text: str) -> Any:
     """``text`` as YAML data the way a case file is read (duplicate keys are errors, 1e-3 is a
-    float). Raises ``yaml.YAMLError``, or ``RecursionError`` for absurdly deep nesting."""
-    return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+    float). Raises ``yaml.YAMLError`` (also for data whose aliases expand beyond
+    ``MAX_EXPANDED_VALUES`` values: every later step, even an error message, would walk the
+    expansion), or ``RecursionError`` for absurdly deep nesting."""
+    data = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+    if isinstance(data, (Mapping, list)) and _expanded_size(data, {}) > MAX_EXPANDED_VALUES:
+        raise yaml.YAMLError(f"the aliases (*name) expand to more than {MAX_EXPANDED_VALUES} "
+                             "values: a case file is a few dozen; is this a YAML alias bomb?")
+    return data
 
 
 def show(value: Any) -> str:
@@ -188,7 +214,7 @@ def _read_yaml(path: Path, label: str) -> Any:
         raise CaseError(f"a value cannot be read: {error}", file=label) from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
-        problem = getattr(error, "problem", None) or str(error)
+        problem = (getattr(error, "problem", None) or str(error)).splitlines()[0]  # one line
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         raise CaseError(f"YAML syntax error{where}: {problem}", file=label) from None
 

@@ -1,0 +1,2 @@
+scene: cuboid
+lce: {E: 3 mm}

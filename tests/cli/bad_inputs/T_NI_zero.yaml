@@ -1,0 +1,2 @@
+scene: cuboid
+lce: {T_NI: 0}

@@ -1,0 +1,2 @@
+scene: cuboid
+lce: {convention: additive, beta: 5}

@@ -1,0 +1,2 @@
+scene: cuboid
+lce: {alpha: .inf}

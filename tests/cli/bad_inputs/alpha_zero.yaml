@@ -1,0 +1,2 @@
+scene: cuboid
+lce: {alpha: 0}

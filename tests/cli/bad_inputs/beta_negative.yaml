@@ -1,0 +1,2 @@
+scene: cuboid
+lce: {beta: -0.5}

@@ -1,0 +1,2 @@
+scene: bilayer
+mesh: {element_size: 1 nm}

@@ -1,0 +1,2 @@
+scene: bilayer
+film: {thickness: 1 mm}

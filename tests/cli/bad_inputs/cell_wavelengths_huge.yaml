@@ -1,0 +1,2 @@
+scene: wrinkling
+geometry: {cell_wavelengths: 1000000}

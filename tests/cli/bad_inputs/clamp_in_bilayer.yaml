@@ -1,0 +1,2 @@
+scene: bilayer
+clamp: full

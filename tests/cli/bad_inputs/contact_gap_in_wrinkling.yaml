@@ -1,0 +1,2 @@
+scene: wrinkling
+contact: {gap: 1 mm}

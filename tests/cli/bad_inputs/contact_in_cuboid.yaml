@@ -1,0 +1,2 @@
+scene: cuboid
+contact: {enabled: true, gap: 0.35 mm}

@@ -1,0 +1,2 @@
+scene: cuboid
+lce: {convention: multiplicativ}

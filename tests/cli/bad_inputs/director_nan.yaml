@@ -1,0 +1,2 @@
+scene: cuboid
+lce: {director: [.nan, 0, 1]}

@@ -1,0 +1,2 @@
+scene: cuboid
+lce: {director: [x, y, z]}

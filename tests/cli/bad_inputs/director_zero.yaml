@@ -1,0 +1,2 @@
+scene: cuboid
+lce: {director: [0, 0, 0]}

@@ -1,0 +1,4 @@
+scene: cuboid
+lce:
+  E: 60 kPa
+  E: 70 kPa

@@ -1,0 +1,2 @@
+scene: cuboid
+film: {thickness: 400 nm}

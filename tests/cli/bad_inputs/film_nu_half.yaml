@@ -1,0 +1,2 @@
+scene: wrinkling
+film: {nu: 0.5}

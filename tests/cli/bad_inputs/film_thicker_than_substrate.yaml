@@ -1,0 +1,2 @@
+scene: wrinkling
+substrate: {ratio: 0.5}

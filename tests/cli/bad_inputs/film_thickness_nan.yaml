@@ -1,0 +1,2 @@
+scene: wrinkling
+film: {thickness: .nan}

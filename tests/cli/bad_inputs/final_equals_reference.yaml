@@ -1,0 +1,2 @@
+scene: cuboid
+temperature: {reference: 30, final: 303.15 K}

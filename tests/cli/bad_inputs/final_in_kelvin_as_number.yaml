@@ -1,0 +1,2 @@
+scene: cuboid
+temperature: {final: 353.15}

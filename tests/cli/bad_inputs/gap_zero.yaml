@@ -1,0 +1,2 @@
+scene: microvalve
+contact: {gap: 0}

@@ -1,0 +1,2 @@
+scene: microvalve
+analysis: {imperfection: .inf}

@@ -1,0 +1,2 @@
+scene: microvalve
+mesh: {refinement: 1000}

@@ -1,0 +1,2 @@
+scene: microvalve
+temperature: {final: 40}

@@ -1,0 +1,2 @@
+scene: microvalve
+geometry: {width: 5 mm}

@@ -1,0 +1,2 @@
+scene: bilayer
+model: plane_strain

@@ -1,0 +1,2 @@
+scene: cuboid
+# température de référence

@@ -1,0 +1,2 @@
+scene: cuboid
+lce: {nu: 0.7}

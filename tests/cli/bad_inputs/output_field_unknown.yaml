@@ -1,0 +1,2 @@
+scene: cuboid
+output: {fields: [displacement, strain]}

@@ -1,0 +1,2 @@
+scene: microvalve
+contact: {penalty: big}

@@ -1,0 +1,2 @@
+scene: cuboid
+temperature: {reference: 303.15}

@@ -1,0 +1,2 @@
+scene: cuboid
+mesh: {refinement: 1.5}

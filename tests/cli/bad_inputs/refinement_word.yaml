@@ -1,0 +1,2 @@
+scene: cuboid
+mesh: {refinement: two}

@@ -1,0 +1,2 @@
+scene: cuboid
+analysis: {rtol: .nan}

@@ -1,0 +1,2 @@
+scene: cuboid
+geometry: {size: .nan}

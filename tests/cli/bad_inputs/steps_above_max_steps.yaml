@@ -1,0 +1,2 @@
+scene: cuboid
+temperature: {steps: 5000}

@@ -1,0 +1,2 @@
+scene: cuboid
+study: {eigenvalues: 2}

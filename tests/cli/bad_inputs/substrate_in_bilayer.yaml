@@ -1,0 +1,2 @@
+scene: bilayer
+substrate: {ratio: 50}

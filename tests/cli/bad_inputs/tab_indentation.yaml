@@ -1,0 +1,3 @@
+scene: cuboid
+lce:
+	E: 60 kPa

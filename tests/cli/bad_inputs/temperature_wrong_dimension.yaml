@@ -1,0 +1,2 @@
+scene: cuboid
+temperature: {final: 80 m}

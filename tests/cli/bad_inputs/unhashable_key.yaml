@@ -1,0 +1,3 @@
+scene: cuboid
+? [1, 2]
+: 3

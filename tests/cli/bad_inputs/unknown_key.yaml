@@ -1,0 +1,2 @@
+scene: cuboid
+lce: {youngs_modulus: 60 kPa}

@@ -1,0 +1,2 @@
+scene: cuboid
+geometry: {size: 3 zorks}

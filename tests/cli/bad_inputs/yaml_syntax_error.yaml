@@ -1,0 +1,2 @@
+scene: [cuboid
+lce: {E: 1}
