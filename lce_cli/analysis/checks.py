@@ -73,3 +73,34 @@ def _fmt(value) -> str:
     if isinstance(value, float):
         return f"{value:.4g}"
     return str(value)
+
+
+def postbuckling_checks(checks: Checks, *, T_reached: float, T_final: float,
+                        switch: dict | None, T_critical: float, max_amplitude: float,
+                        imperfection: float, branch: int, most_unstable: int | None) -> None:
+    """The invariants of a path through a bifurcation: it reached T_final; the step past
+    T_critical landed on a stable buckled branch; past T_critical + 0.5 K the amplitude
+    exceeds ten imperfections (the structure did not stay near-straight); the followed
+    branch kept zero negative directions (else a secondary bifurcation, reported)."""
+    checks.at_least("reached_final_temperature", T_reached, T_final - 1e-6,
+                    "the path must reach temperature.final")
+    if switch is not None:
+        checks.add("branch_switch", switch["ok"], switch.get("amplitude"), None,
+                   "the step past T_critical must land on a stable buckled branch: "
+                   + "; ".join(switch["attempts"]))
+        if T_reached >= T_critical + 0.5:
+            checks.at_least("buckled_amplitude", max_amplitude / max(imperfection, 1e-300),
+                            10.0, "past T_critical + 0.5 K the buckled amplitude must exceed"
+                            " 10x the imperfection (the structure must not stay straight)")
+        amplitude = switch.get("amplitude")
+        if amplitude is not None and amplitude * branch < 0:
+            checks.note(f"the stable buckled branch lies on the side opposite to analysis.branch"
+                        f" = {branch:+d}: the step toward it landed on an unstable state (see"
+                        " checks.branch_switch)")
+    if most_unstable is None:
+        checks.note("the followed branch's stability was not checked (no LDL^T inertia"
+                    " available for this size)")
+    else:
+        checks.at_most("followed_branch_stable", float(most_unstable), 0.0,
+                       "negative directions of the followed branch's tangent (a secondary"
+                       " bifurcation: see T_secondary)")

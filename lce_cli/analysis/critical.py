@@ -334,3 +334,13 @@ class ClassView:
 
     def stability_mass(self):
         return self.stability_problem.mass()
+
+
+def class_table(result: CriticalResult, temperature_at: Callable[[float], float]) -> dict:
+    """Per class: its linearised prediction, its located crossing (°C, None if none up to
+    T_final) and its lowest eigenvalue at the critical point, for summary.json."""
+    return {label: {
+        "T_linear": temperature_at(info.predicted) if info.predicted <= 1 else None,
+        "T_crossing": temperature_at(info.crossing) if info.crossing <= 1 else None,
+        "eigenvalue_at_critical": info.eigenvalue_at_critical}
+        for label, info in result.classes.items()}

@@ -258,3 +258,49 @@ def follow_buckled(problem, solvers, callback: Callable, s_critical: float,
                        events=events, temperature_at=temperature_at)
     return {"ok": switch.ok, "attempts": switch.attempts, "amplitude": switch.amplitude,
             "eigenvalue": switch.eigenvalue, "load_parameter": switch.load_parameter}
+
+
+class ClassWatch:
+    """The followed branch's stability in every parity class of the post-buckling model.
+
+    A secondary mode may break a symmetry the post-buckling model keeps (the beam pressed on
+    a wall snaps antisymmetrically about mid-span, or buckles along its height), so the
+    inertia of each class's tangent at the branch's state is counted at every step
+    (``class_problems``: the model's problems of the other classes, on the same mesh, walls
+    included); the first change in any class is located on its lowest eigenvalue.
+    """
+
+    def __init__(self, problem, class_problems: dict[str, object], inertia: Callable):
+        from lce_cli.analysis.critical import ClassView
+        from lce_cli.solver.stability import stability_tangent
+
+        self.problem = problem
+        self.views = {"post-buckling model": problem}
+        self.views.update({label: ClassView(problem, other)
+                           for label, other in class_problems.items()})
+        self.watches = {label: InertiaWatch(
+            lambda x, s, v=view: stability_tangent(v, x, s), inertia)
+            for label, view in self.views.items()}
+
+    def __call__(self, s: float, state: np.ndarray) -> float:
+        """Negative directions summed over the classes (NaN without an LDL^T)."""
+        counts = [watch(s, state) for watch in self.watches.values()]
+        known = [c for c in counts if c is not None]
+        return float(sum(known)) if known else math.nan
+
+    @property
+    def most_unstable(self) -> int | None:
+        counts = [c for w in self.watches.values() for _, c in w.counts if c is not None]
+        return max(counts) if counts else None
+
+    def first_secondary(self, newton: Callable, tolerance: float
+                        ) -> tuple[float, str] | None:
+        """(load parameter, class label) of the earliest located crossing, or None."""
+        first = None
+        for label, watch in self.watches.items():
+            lowest = lowest_eigenvalue_of(self.problem, self.views[label])
+            found = locate_secondary(watch, newton, lambda x, s, f=lowest: f(x, s)[0],
+                                     tolerance)
+            if found is not None and (first is None or found[0] < first[0]):
+                first = (found[0], label)
+        return first

@@ -212,3 +212,21 @@ def mirror_field(source_points: np.ndarray, source_values: np.ndarray,
         raise ValueError("mirror_field: the target mesh is not the source mesh mirrored"
                          f" (a node is {np.max(distance) * scale:.3g} m from its image)")
     return source_values[index] * flips * factor[:, None]
+
+
+def antisymmetric_planes(parity_class: ParityClass | None) -> set[str]:
+    """Names of the planes a class is antisymmetric about (empty for None)."""
+    if parity_class is None:
+        return set()
+    return {p.name for p, parity in zip(parity_class.planes, parity_class.parities,
+                                        strict=True) if parity < 0}
+
+
+def extend_mode(source_points: np.ndarray, mode: np.ndarray, target_points: np.ndarray,
+                parity_class: ParityClass, scale: float) -> np.ndarray:
+    """A class's mode (n_s, dim) on the reduced model extended to a model that spans the
+    planes the class is antisymmetric about (mirrored with parity -1; the planes it is
+    symmetric about are kept by both models).  Returns the node-major vector."""
+    reflections = [(p, -1) for p in parity_class.planes
+                   if p.name in antisymmetric_planes(parity_class)]
+    return mirror_field(source_points, mode, target_points, reflections, scale).ravel()

@@ -24,7 +24,7 @@ def _save(figure, target):
 
 def shape_name(code) -> str:
     """``saddle``, ``cylinder along the director``, ... for a ``shape_code``."""
-    from lce_cli.scenes.bilayer import SHAPE_AXES, SHAPES
+    from lce_cli.theory.bilayer_theory import SHAPE_AXES, SHAPES
 
     try:
         code = int(code)
@@ -238,15 +238,16 @@ def stability_vs_temperature(path, out_dir: Path, results: Results | None = None
 
 # ----------------------------------------------------------------------------- sweeps
 def read_sweep(sweep_dir: str | Path) -> list[dict]:
-    """One record per ok point of a bilayer sweep: length, width, aspect ratio, and the path
-    (temperature, curvatures, shape codes) read from its results.h5."""
+    """One record per finished point (status ok or warning) of a bilayer sweep: length,
+    width, aspect ratio, and the path (temperature, curvatures, shape codes) from its
+    results.h5."""
     records = []
     for folder in sorted(Path(sweep_dir).glob("point_*")):
         summary_file = folder / "summary.json"
         if not summary_file.exists():
             continue
         summary = json.loads(summary_file.read_text())
-        if summary.get("status") != "ok" or summary.get("scene") != "bilayer":
+        if summary.get("status") not in ("ok", "warning") or summary.get("scene") != "bilayer":
             continue
         results = read_results(folder)
         records.append({"folder": folder, "length": summary["length"],
@@ -284,7 +285,7 @@ def _fig6_grid(records: list[dict], target: Path, temperatures, heading: str) ->
     from matplotlib.cm import ScalarMappable
     from matplotlib.colors import Normalize
 
-    from lce_cli.scenes.bilayer import SHAPES
+    from lce_cli.theory.bilayer_theory import SHAPES
 
     n = len(records)
     figure = _figure(figsize=(2.3 * n + 1.4, 2.2 * len(temperatures) + 0.9))
@@ -368,7 +369,7 @@ def phase_map(sweep_dir: str | Path, out: str | Path | None = None,
     cylinder rule is that fraction falling below 1/2."""
     from matplotlib.ticker import NullFormatter, ScalarFormatter
 
-    from lce_cli.scenes.bilayer import HALF
+    from lce_cli.theory.bilayer_theory import HALF
 
     records = read_sweep(sweep_dir)
     if not records:

@@ -104,12 +104,10 @@ from lce_cli.scenes.base import (
 )
 from lce_cli.scenes.bilayer_stability import EigenTracker, stability_summary
 from lce_cli.theory import bilayer_theory as theory
+from lce_cli.theory.bilayer_theory import HALF, SHAPE_AXES, SHAPES  # noqa: F401 (re-export)
 
-SHAPES = {0: "flat", 1: "saddle", 2: "cylinder", 3: "cylinder"}
-SHAPE_AXES = {0: None, 1: None, 2: "director", 3: "across"}
 FLAT_HEIGHT = 0.01  # of the plate thickness
 ROUGH = 1.0  # surface_roughness above which the film is taken as wrinkled at the mesh scale
-HALF = 0.5  # minor curvature over its natural value at the saddle/cylinder boundary
 # the quarter model's symmetry planes; a class name is the parity about x = 0, then y = 0
 PLANES = (SymmetryPlane("x0", 0, 0.0, "antisymmetric_x"),
           SymmetryPlane("y0", 1, 0.0, "antisymmetric_y"))

@@ -43,22 +43,17 @@ import numpy as np
 from scipy.optimize import brentq
 from skfem import MeshHex, MeshQuad
 
-from lce_cli.analysis.checks import Checks
-from lce_cli.analysis.critical import ClassView, class_stage, first_critical
+from lce_cli.analysis.checks import Checks, postbuckling_checks
+from lce_cli.analysis.critical import class_stage, class_table, first_critical
 from lce_cli.analysis.path import PathSolvers
-from lce_cli.analysis.postbuckling import (
-    Events,
-    InertiaWatch,
-    follow_buckled,
-    locate_secondary,
-    lowest_eigenvalue_of,
-)
+from lce_cli.analysis.postbuckling import ClassWatch, Events, follow_buckled
 from lce_cli.analysis.symmetry import (
     ParityClass,
     SymmetryPlane,
+    antisymmetric_planes,
     class_fixed_dofs,
+    extend_mode,
     kept_planes,
-    mirror_field,
     parity_classes,
 )
 from lce_cli.forms.mixed import MixedAssembler
@@ -425,24 +420,18 @@ def _quantities_so_far(recorder) -> dict:
     return own if isinstance(own, dict) else {}
 
 
-def analyse(scene: Scene, case, recorder) -> SceneResult:
-    from lce_cli.solver.linear import inertia
-    from lce_cli.solver.newton import newton
-    from lce_cli.solver.stability import stability_tangent
+def _sides(case) -> list[str]:
+    if not case.contact.enabled:
+        return []
+    if case.contact.walls == "both":
+        return ["minus", "plus"]
+    return ["plus"] if case.analysis.branch > 0 else ["minus"]
 
-    load, g = scene.load, case.geometry
-    checks = Checks()
-    # quantities go into the recorder's dict as they are computed: a failed run keeps them
-    quantities: dict[str, float] = _quantities_so_far(recorder)
-    sides = []
-    if case.contact.enabled:
-        sides = ["minus", "plus"] if case.contact.walls == "both" else (
-            ["plus"] if case.analysis.branch > 0 else ["minus"])
-    if hasattr(recorder, "plan"):
-        recorder.plan([("critical point", 2.0), ("path without the wall", 3.0 if sides else 0.0),
-                       ("path with the wall", 4.0)])
-        recorder.enter("critical point")
-    # --- critical temperatures over every parity class, with a two-mesh error estimate
+
+def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dict) -> dict:
+    """T_critical over every class with its two-mesh error estimate, and the Euler references
+    for the critical mode's direction (``quantities`` filled as they are known)."""
+    load = scene.load
     recorder.stage("critical point (all symmetry classes)", 0.0)
     fine = critical_point(case, load=load)
     for note in fine["notes"]:
@@ -450,31 +439,21 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     label = fine["critical_mode"]
     quantities["T_critical_linear"] = fine["T_critical_linear"]
     quantities["T_critical"] = fine["T_critical"]
-    critical_class = fine["classes"].get(label) if label else None
-    antisymmetric = set() if critical_class is None else {
-        p.name for p, parity in zip(critical_class.planes, critical_class.parities, strict=True)
-        if parity < 0}
-    direction_plane = next((n for n in ("midwidth", "midheight") if n in antisymmetric),
-                           "midwidth")
-    quantities["T_critical_euler"] = euler_critical_temperature(case, load, direction_plane)
+    fine["class"] = fine["classes"].get(label) if label else None
+    antisymmetric = antisymmetric_planes(fine["class"])
+    direction = next((n for n in ("midwidth", "midheight") if n in antisymmetric), "midwidth")
+    quantities["T_critical_euler"] = euler_critical_temperature(case, load, direction)
     quantities["T_critical_euler_current_section"] = euler_critical_temperature(
-        case, load, direction_plane, current_section=True)
-    for name in MODE_DIRECTION:
-        if name in {p.name for p in symmetry_planes(case)}:
-            mode = "sideways" if name == "midwidth" else "along_height"
+        case, load, direction, current_section=True)
+    planes = {p.name for p in symmetry_planes(case)}
+    for name, mode in (("midwidth", "sideways"), ("midheight", "along_height")):
+        if name in planes:
             quantities[f"T_critical_euler_{mode}"] = euler_critical_temperature(case, load, name)
-    class_values = {}
-    for class_label, info in fine["result"].classes.items():
-        class_values[class_label] = {
-            "T_linear": load.temperature_at(info.predicted) if info.predicted <= 1 else None,
-            "T_crossing": load.temperature_at(info.crossing) if info.crossing <= 1 else None,
-            "eigenvalue_at_critical": info.eigenvalue_at_critical}
+    quantities["T_critical_coarse"] = quantities["T_critical_error_estimate"] = math.nan
     if label is None:
         checks.note(f"no instability up to T_final = {load.temperature_at(1.0):.2f} degC: the"
                     f" lowest eigenvalue of every symmetry class ({', '.join(fine['views'])})"
                     " stays positive")
-        quantities["T_critical_coarse"] = math.nan
-        quantities["T_critical_error_estimate"] = math.nan
     else:
         recorder.stage("critical point on the coarser mesh (error estimate)", 0.0)
         coarse_counts, ratio = coarser(case)
@@ -484,243 +463,244 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
         quantities["T_critical_error_estimate"] = abs(
             fine["T_critical"] - coarse["T_critical"]) / (ratio**ORDER_GRADED - 1.0)
     scene.info["problems"] += fine["problems"]
-    stability_cost = {"solves": fine["solves"], "eigensolves": fine["eigensolves"],
-                      "dofs": fine["dofs"]}
+    return fine
 
-    # --- the post-buckling model: the planes the critical mode is symmetric about
-    path_model: BeamModel = fine["model"]
-    post_planes = [p for p in path_model.planes if p.name not in antisymmetric]
-    if sides and case.contact.walls != "both":
-        post_planes = [p for p in post_planes if p.name != "midwidth"]  # one wall: no mirror
-    perfect = BeamModel(case, post_planes, load=load)
-    dim = perfect.dim
-    points, cells, cell_type = output_mesh(perfect.mesh)
-    if hasattr(recorder, "set_mesh"):
-        recorder.set_mesh(points, cells, cell_type)
-    if label is None:
-        mode_u = np.zeros(perfect.assembler.n_u)
-        component = 1
-    else:
-        source = fine["views"][label]
-        source_problem = getattr(source, "stability_problem", source)
-        half_u = source_problem.full_state(fine["mode"], fine["s_critical"])[
-            : path_model.assembler.n_u].reshape(-1, dim)
-        reflections = [(p, critical_class.parity(p.name)) for p in path_model.planes
-                       if p.name in antisymmetric]
-        mode_u = mirror_field(path_model.assembler.basis.doflocs, half_u,
-                              perfect.assembler.basis.doflocs, reflections, g.length).ravel()
-        component = mode_direction(critical_class, mode_u, dim)
-    amplitude_measure = Amplitude(case, perfect.assembler, component, mode_u)
-    if label is not None:
-        scale = amplitude_measure(mode_u)
-        mode_u *= case.analysis.branch / scale
-    vertex_mode = mode_u.reshape(-1, dim)[perfect.assembler.basis.nodal_dofs[0]]
-    if label is not None:
-        recorder.write_mode(0, {"displacement": vertex_mode}, {
-            "T_critical": fine["T_critical"], "load_parameter": fine["s_critical"],
-            "critical_mode": label, "normalisation": "buckling amplitude = branch (+-1)"})
-    thickness = g.width if component == 1 else g.height if component == 2 else g.width
-    amplitude0 = case.analysis.imperfection * thickness
-    imperfect = perfect.imperfect(vertex_mode, amplitude0)
-    strain_critical = (axial_strain(load, fine["s_critical"]) if label is not None
-                       else math.inf)
-    solvers = PathSolvers.from_case(case)
 
-    def follow(problem, callback, events):
+class PostBuckling:
+    """The post-buckling model (the planes the critical mode is symmetric about), the mode
+    mirrored onto it, its amplitude measure, and the imperfect mesh (paper's route)."""
+
+    def __init__(self, case, fine: dict, sides: list[str], load):
+        g = case.geometry
+        path_model: BeamModel = fine["model"]
+        antisymmetric = antisymmetric_planes(fine["class"])
+        self.planes = [p for p in path_model.planes if p.name not in antisymmetric]
+        if sides and case.contact.walls != "both":
+            self.planes = [p for p in self.planes if p.name != "midwidth"]  # one wall
+        self.perfect = perfect = BeamModel(case, self.planes, load=load)
+        dim = perfect.dim
+        self.found = fine["critical_mode"] is not None
+        self.mode_u, component = np.zeros(perfect.assembler.n_u), 1
+        if self.found:
+            view = fine["views"][fine["critical_mode"]]
+            source = getattr(view, "stability_problem", view)
+            half_u = source.full_state(fine["mode"], fine["s_critical"])[
+                : path_model.assembler.n_u].reshape(-1, dim)
+            self.mode_u = extend_mode(path_model.assembler.basis.doflocs, half_u,
+                                      perfect.assembler.basis.doflocs, fine["class"], g.length)
+            component = mode_direction(fine["class"], self.mode_u, dim)
+        self.amplitude = Amplitude(case, perfect.assembler, component, self.mode_u)
+        if self.found:  # a unit amplitude of the mode moves the structure by analysis.branch
+            self.mode_u *= case.analysis.branch / self.amplitude(self.mode_u)
+        self.vertex_mode = self.mode_u.reshape(-1, dim)[perfect.assembler.basis.nodal_dofs[0]]
+        thickness = g.height if component == 2 else g.width
+        self.imperfection = case.analysis.imperfection * thickness
+        self.imperfect = perfect.imperfect(self.vertex_mode, self.imperfection)
+        self.strain_critical = axial_strain(load, fine["s_critical"]) if self.found else math.inf
+        self.s_critical = fine["s_critical"]
+
+    def follow(self, case, problem: FEProblem, callback, events: Events) -> dict:
         """Onto the verified buckled branch at T_critical, then to T_final."""
+        load = problem.load
         return follow_buckled(
-            problem, solvers, callback, fine["s_critical"], case.analysis.branch
-            * reduced(problem, mode_u), lambda x, s: amplitude_measure(
-                problem.full_state(x, s)[: problem.assembler.n_u]),
-            lambda s: elastica_deflection(case, load, s, strain_critical),
+            problem, PathSolvers.from_case(case), callback, self.s_critical,
+            case.analysis.branch * reduced(problem, self.mode_u),
+            lambda x, s: self.amplitude(problem.full_state(x, s)[: problem.assembler.n_u]),
+            lambda s: elastica_deflection(case, load, s, self.strain_critical),
             case.analysis.branch, events)
-    events = Events()
 
-    # --- the free path first (no walls), to report with- and without-contact deflections
-    free_curve: list[tuple[float, float]] = []
+
+def free_path(case, post: PostBuckling, sides, recorder, scene: Scene) -> dict:
+    """The wall-free path (the deflection without the channel, and first contact where its
+    clearance to the walls' planes reaches zero: smooth there, unlike the penalised one)."""
+    load, free = scene.load, post.imperfect.problem()
+    scene.info["problems"].append(free)
+    walls = _walls(case, free, sides, post.perfect.mesh)  # measure only: not in the problem
+    curve: list[tuple[float, float]] = []
     touch: dict = {"last": None, "bracket": None}
-    free = None
-    free_walls = []
-    if sides:
-        free = imperfect.problem()
-        scene.info["problems"].append(free)
-        free_walls = _walls(case, free, sides, perfect.mesh)  # measure only
 
-        def free_clearance(full, s):
-            return min((float(w.gap(full[: free.assembler.n_u], s).min()) for w in free_walls),
-                       default=math.inf)
+    def clearance(full, s):
+        return min((float(w.gap(full[: free.assembler.n_u], s).min()) for w in walls),
+                   default=math.inf)
 
-        def free_callback(step, s, state, info):
-            recorder.stage(f"T={load.temperature_at(s):.2f} degC", s)
-            full = free.full_state(state, s)
-            free_curve.append((load.temperature_at(s), midspan_deflection(case, free, full)))
-            point = (s, state.copy(), free_clearance(full, s))
-            if touch["bracket"] is None and point[2] < 0 and touch["last"] is not None:
-                touch["bracket"] = (touch["last"], point)
-            touch["last"] = point
+    def callback(step, s, state, info):
+        recorder.stage(f"T={load.temperature_at(s):.2f} degC", s)
+        full = free.full_state(state, s)
+        curve.append((load.temperature_at(s), midspan_deflection(case, free, full)))
+        point = (s, state.copy(), clearance(full, s))
+        if touch["bracket"] is None and point[2] < 0 and touch["last"] is not None:
+            touch["bracket"] = (touch["last"], point)
+        touch["last"] = point
 
-        if hasattr(recorder, "enter"):
-            recorder.enter("path without the wall")
-        follow(free, free_callback, Events())
-        recorder.write_array("free_path/temperature", np.array([c[0] for c in free_curve]))
-        recorder.write_array("free_path/midspan_deflection",
-                             np.array([c[1] for c in free_curve]))
+    recorder.enter("path without the wall")
+    post.follow(case, free, callback, Events())
+    recorder.write_array("free_path/temperature", np.array([c[0] for c in curve]))
+    recorder.write_array("free_path/midspan_deflection", np.array([c[1] for c in curve]))
+    T_touch = math.nan
+    if touch["bracket"] is not None:
+        from lce_cli.solver.newton import newton
 
-    # --- the path with contact, its stability watched by inertia
-    problem = imperfect.problem()
-    walls = _walls(case, problem, sides, perfect.mesh)
+        T_touch = _refine_contact(free, clearance, *touch["bracket"], load, newton,
+                                  newton_options(case))
+    return {"curve": curve, "T_first_contact": T_touch}
+
+
+def contact_path(case, post: PostBuckling, sides, recorder, scene: Scene, free: dict | None,
+                 events: Events) -> dict:
+    """The path with the walls, recorded step by step, its stability watched by inertia in
+    every class of the post-buckling model."""
+    from lce_cli.solver.linear import inertia
+
+    load = scene.load
+    problem = post.imperfect.problem()
+    walls = _walls(case, problem, sides, post.perfect.mesh)
     problem.extra_terms.extend(walls)
     scene.info["problems"].append(problem)
     scene.problem = problem
+    watch = ClassWatch(problem, {c.label: post.imperfect.problem(c, walls)
+                                 for c in post.imperfect.classes()[1:]}, inertia)
     track = {"peak_von_mises": 0.0, "min_axial_stress": 0.0, "in_contact": False,
              "max_amplitude": 0.0}
-    # every class of the post-buckling model: a secondary mode may break its symmetries too
-    watched = {"post-buckling model": problem}
-    for parity_class in imperfect.classes()[1:]:
-        watched[parity_class.label] = ClassView(problem, imperfect.problem(parity_class, walls))
-    watches = {label: InertiaWatch(lambda x, s, v=view: stability_tangent(v, x, s), inertia)
-               for label, view in watched.items()}
-
-    def clearance(full, s):
-        return min((float(w.gap(full[: problem.assembler.n_u], s).min()) for w in walls),
-                   default=math.inf)
+    curve = np.array(free["curve"]).T if free else None
 
     def callback(step, s, state, info):
         full = problem.full_state(state, s)
         T = load.temperature_at(s)
-        values = {"midspan_deflection": midspan_deflection(case, problem, full),
-                  "clearance": clearance(full, s)}
-        values["buckling_amplitude"] = amplitude_measure(full[: problem.assembler.n_u])
+        values = path_values(case, problem, walls, post, full, s)
+        if curve is not None:
+            values["midspan_deflection_free"] = float(np.interp(T, curve[0], curve[1]))
+        values["unstable_directions"] = watch(s, state)
         track["max_amplitude"] = max(track["max_amplitude"], abs(values["buckling_amplitude"]))
-        if free_curve:
-            temps, defl = np.array(free_curve).T
-            values["midspan_deflection_free"] = float(np.interp(T, temps, defl))
-        values["midspan_deflection_elastica"] = case.analysis.branch * elastica_deflection(
-            case, load, s, strain_critical) if math.isfinite(strain_critical) else 0.0
-        stats = [w.statistics(full, s) for w in walls]
-        values["max_penetration"] = max((st["max_penetration"] for st in stats), default=0.0)
-        values["max_penetration_at_penalty_points"] = max(
-            (st["max_penetration_at_penalty_points"] for st in stats), default=0.0)
-        values["max_contact_pressure"] = max((st["max_contact_pressure"] for st in stats),
-                                             default=0.0)
-        values["contact_force"] = sum(st["contact_force"] for st in stats)
-        values["contact_length"] = _contact_length(case, walls, full, s, perfect)
-        values.update(stress_extremes(problem, full, s))
-        counts = [w(s, state) for w in watches.values()]
-        known = [c for c in counts if c is not None]
-        values["unstable_directions"] = float(sum(known)) if known else math.nan
         track["peak_von_mises"] = max(track["peak_von_mises"], values["max_von_mises"])
         track["min_axial_stress"] = min(track["min_axial_stress"], values["min_axial_stress"])
         touching = values["contact_force"] > 0
-        if touching and not track["in_contact"]:
-            events.add("contact", s, f"in contact from the step at T = {T:.3f} degC")
-        elif track["in_contact"] and not touching:
-            events.add("lift_off", s, f"lift-off at T = {T:.3f} degC")
+        if touching != track["in_contact"]:
+            events.add("contact" if touching else "lift_off", s,
+                       f"in contact from the step at T = {T:.3f} degC" if touching
+                       else f"lift-off at T = {T:.3f} degC")
         track["in_contact"] = touching
-        if values["max_contact_pressure"] > 0:
-            for w in walls:
-                coords, pressure = w.pressure_profile(full, s)
-                if pressure.max() > 0:
-                    recorder.write_array(
-                        f"contact_pressure/step_{recorder.steps}_{w.side}",
-                        np.column_stack([coords, pressure]),
-                        {"temperature": T, "side": w.side, "columns": "X Y [Z] pressure",
-                         "contact_length": values["contact_length"]})
+        for w in walls if values["max_contact_pressure"] > 0 else []:
+            coords, pressure = w.pressure_profile(full, s)
+            if pressure.max() > 0:
+                recorder.write_array(
+                    f"contact_pressure/step_{recorder.steps}_{w.side}",
+                    np.column_stack([coords, pressure]),
+                    {"temperature": T, "side": w.side, "columns": "X Y [Z] pressure",
+                     "contact_length": values["contact_length"]})
         recorder.record(step, s, state, values, info, problem=problem)
         track["values"], track["s"] = values, s
 
-    if hasattr(recorder, "enter"):
-        recorder.enter("path with the wall")
-    switch = follow(problem, callback, events)
+    recorder.enter("path with the wall")
+    track["switch"] = post.follow(case, problem, callback, events)
+    solvers = PathSolvers.from_case(case)
+    secondary = watch.first_secondary(lambda x, s: solvers.newton(problem, x, s),
+                                      tolerance=1e-4 / case.temperature.steps)
+    track["T_secondary"], track["secondary_mode"] = math.nan, None
+    if secondary is not None:
+        track["T_secondary"], track["secondary_mode"] = load.temperature_at(secondary[0]), \
+            secondary[1]
+        events.add("secondary_bifurcation", secondary[0],
+                   f"the followed branch loses stability at T = {track['T_secondary']:.3f}"
+                   f" degC (secondary bifurcation, class {secondary[1]}); the path beyond it"
+                   " is the unstable continuation")
+    track["most_unstable"], track["walls"] = watch.most_unstable, walls
+    return track
+
+
+def path_values(case, problem: FEProblem, walls, post: PostBuckling, full: np.ndarray,
+                s: float) -> dict[str, float]:
+    """The scene's quantities at one state of the contact path (``path/<name>``)."""
+    stats = [w.statistics(full, s) for w in walls]
+    strain_critical = post.strain_critical
+    values = {
+        "midspan_deflection": midspan_deflection(case, problem, full),
+        "clearance": min((float(w.gap(full[: problem.assembler.n_u], s).min()) for w in walls),
+                         default=math.inf),
+        "buckling_amplitude": post.amplitude(full[: problem.assembler.n_u]),
+        "midspan_deflection_elastica": case.analysis.branch * elastica_deflection(
+            case, problem.load, s, strain_critical) if math.isfinite(strain_critical) else 0.0,
+        "max_penetration": max((st["max_penetration"] for st in stats), default=0.0),
+        "max_penetration_at_penalty_points": max(
+            (st["max_penetration_at_penalty_points"] for st in stats), default=0.0),
+        "max_contact_pressure": max((st["max_contact_pressure"] for st in stats), default=0.0),
+        "contact_force": sum(st["contact_force"] for st in stats),
+        "contact_length": _contact_length(case, walls, full, s, post.perfect),
+    }
+    values.update(stress_extremes(problem, full, s))
+    return values
+
+
+UNITS = {"max_deflection": "m", "max_deflection_free": "m", "max_contact_pressure": "Pa",
+         "contact_length": "m", "max_penetration": "m", "max_von_mises": "Pa",
+         "max_penetration_at_penalty_points": "m", "buckling_amplitude": "m",
+         "min_axial_stress": "Pa", "T_critical_error_estimate": "K"}
+
+
+def analyse(scene: Scene, case, recorder) -> SceneResult:
+    """Critical point over every class -> post-buckling model -> wall-free path -> path with
+    the walls -> the run's checks (each stage above is a function of this module)."""
+    load, checks, events, sides = scene.load, Checks(), Events(), _sides(case)
+    quantities: dict[str, float] = _quantities_so_far(recorder)  # kept if the run fails
+    recorder.plan([("critical point", 2.0), ("path without the wall", 3.0 if sides else 0.0),
+                   ("path with the wall", 4.0)])
+    recorder.enter("critical point")
+    fine = critical_stage(scene, case, recorder, checks, quantities)
+    post = PostBuckling(case, fine, sides, load)
+    recorder.set_mesh(*output_mesh(post.perfect.mesh))
+    if post.found:
+        recorder.write_mode(0, {"displacement": post.vertex_mode}, {
+            "T_critical": fine["T_critical"], "load_parameter": fine["s_critical"],
+            "critical_mode": fine["critical_mode"],
+            "normalisation": "buckling amplitude = branch (+-1)"})
+    free = free_path(case, post, sides, recorder, scene) if sides else None
+    track = contact_path(case, post, sides, recorder, scene, free, events)
     final = track["values"]
     quantities.update(
-        T_final=load.temperature_at(track["s"]),
-        max_deflection=final["midspan_deflection"],
+        T_final=load.temperature_at(track["s"]), max_deflection=final["midspan_deflection"],
         buckling_amplitude=final["buckling_amplitude"],
         max_contact_pressure=final["max_contact_pressure"],
-        contact_length=final["contact_length"],
-        max_penetration=final["max_penetration"],
+        contact_length=final["contact_length"], max_penetration=final["max_penetration"],
         max_penetration_at_penalty_points=final["max_penetration_at_penalty_points"],
-        max_von_mises=track["peak_von_mises"],
-        min_axial_stress=track["min_axial_stress"],
-    )
-    if free_curve:
-        quantities["max_deflection_free"] = free_curve[-1][1]
-    # first contact: where the wall-free path's clearance reaches zero (identical to the
-    # contact path until it touches, and smooth there, unlike the penalised clearance)
-    quantities["T_first_contact"] = math.nan
-    if touch["bracket"] is not None:
-        quantities["T_first_contact"] = _refine_contact(
-            free, free_clearance, *touch["bracket"], load, newton, newton_options(case))
-    # --- secondary bifurcation on the followed branch
-    quantities["T_secondary"] = math.nan
-    secondary_mode = None
-    for watched_label, watch in watches.items():
-        lowest = lowest_eigenvalue_of(problem, watched[watched_label])
-        found = locate_secondary(watch, lambda x, s: solvers.newton(problem, x, s),
-                                 lambda x, s, lowest=lowest: lowest(x, s)[0],
-                                 tolerance=1e-4 / case.temperature.steps)
-        if found is not None and not quantities["T_secondary"] <= load.temperature_at(found[0]):
-            quantities["T_secondary"] = load.temperature_at(found[0])
-            secondary_mode = watched_label
-    if secondary_mode is not None:
-        events.add("secondary_bifurcation", load.load_parameter_at(quantities["T_secondary"]),
-                   f"the followed branch loses stability at T = {quantities['T_secondary']:.3f}"
-                   f" degC (secondary bifurcation, class {secondary_mode}); the path beyond it"
-                   " is the unstable continuation")
-
-    # --- the run's own checks
-    T_final_case = load.temperature_at(1.0)
-    checks.at_least("reached_final_temperature", quantities["T_final"], T_final_case - 1e-6,
-                    "the path must reach temperature.final")
-    if label is not None:
-        checks.add("branch_switch", switch["ok"], switch.get("amplitude"), None,
-                   "the step past T_critical must land on a stable buckled branch: "
-                   + "; ".join(switch["attempts"]))
-        margin_T = fine["T_critical"] + 0.5
-        if quantities["T_final"] >= margin_T:
-            checks.at_least("buckled_amplitude", track["max_amplitude"] / max(amplitude0, 1e-300),
-                            10.0, "past T_critical + 0.5 K the buckled amplitude must exceed 10x"
-                            " the imperfection (the beam must not stay straight)")
-        if switch.get("amplitude") is not None and switch["amplitude"] * case.analysis.branch < 0:
-            checks.note(f"the stable buckled branch lies on the side opposite to analysis.branch"
-                        f" = {case.analysis.branch:+d}: the step toward it landed on an unstable"
-                        " state (see checks.branch_switch)")
+        max_von_mises=track["peak_von_mises"], min_axial_stress=track["min_axial_stress"],
+        T_first_contact=free["T_first_contact"] if free else math.nan,
+        T_secondary=track["T_secondary"])
+    if free:
+        quantities["max_deflection_free"] = free["curve"][-1][1]
+    postbuckling_checks(checks, T_reached=quantities["T_final"], T_final=load.temperature_at(1.0),
+                        switch=track["switch"] if post.found else None,
+                        T_critical=fine["T_critical"], max_amplitude=track["max_amplitude"],
+                        imperfection=post.imperfection, branch=case.analysis.branch,
+                        most_unstable=track["most_unstable"])
     if sides:
         checks.at_most("penetration", quantities["max_penetration"] / case.contact.gap, 0.02,
                        "wall penetration over the gap: raise contact.penalty")
-    counts = [c for watch in watches.values() for _, c in watch.counts if c is not None]
-    if counts:
-        checks.at_most("followed_branch_stable", float(max(counts)), 0.0,
-                       "negative directions of the followed branch's tangent (a secondary"
-                       " bifurcation: see T_secondary)")
-    else:
-        checks.note("the followed branch's stability was not checked (no LDL^T inertia"
-                    " available for this size)")
     for text in events.texts():
         checks.note(text)
     units = {name: "degC" for name in quantities if name.startswith("T_")}
-    units.update(max_deflection="m", max_deflection_free="m", max_contact_pressure="Pa",
-                 contact_length="m", max_penetration="m", max_von_mises="Pa",
-                 max_penetration_at_penalty_points="m", buckling_amplitude="m",
-                 min_axial_stress="Pa", T_critical_error_estimate="K")
-    units = {k: v for k, v in units.items() if k in quantities}
-    reference = {"T_critical_euler": quantities["T_critical_euler"],
-                 "T_critical": quantities["T_critical_euler"],
-                 "T_critical_linear": quantities["T_critical_euler"]}
-    if sides and label is not None:
-        eps_touch = strain_critical + (math.pi * case.contact.gap / (2 * g.length)) ** 2
-        excess = [axial_strain(load, 0.0) - eps_touch, axial_strain(load, 1.0) - eps_touch]
-        if excess[0] < 0 < excess[1]:
+    units.update({k: v for k, v in UNITS.items() if k in quantities})
+    extra = {"paper": PAPER, "critical_mode": fine["critical_mode"],
+             "stability_classes": class_table(fine["result"], load.temperature_at),
+             "stability_cost": {"solves": fine["solves"], "eigensolves": fine["eigensolves"],
+                                "dofs": fine["dofs"]},
+             "secondary_mode": track["secondary_mode"],
+             "symmetry_planes": [p.name for p in fine["model"].planes],
+             "post_buckling_planes": [p.name for p in post.planes],
+             "mesh_divisions": divisions(case), "imperfection_amplitude": post.imperfection,
+             "walls": sides, "penalty": [w.penalty for w in track["walls"]],
+             "events": events.texts(), **checks.summary_extra()}
+    return SceneResult(quantities, units, references(case, load, quantities, post, sides),
+                       extra)
+
+
+def references(case, load, quantities: dict, post: PostBuckling, sides) -> dict[str, float]:
+    """The analytic values beside the FE ones: Euler for T_critical, and the elastica's first
+    contact eps - eps_c = (pi g / 2L)^2 with the FE's own eps_c."""
+    reference = {name: quantities["T_critical_euler"]
+                 for name in ("T_critical_euler", "T_critical", "T_critical_linear")}
+    if sides and post.found:
+        eps_touch = post.strain_critical + (
+            math.pi * case.contact.gap / (2 * case.geometry.length)) ** 2
+        if axial_strain(load, 0.0) < eps_touch < axial_strain(load, 1.0):
             s_touch = brentq(lambda s: axial_strain(load, s) - eps_touch, 0.0, 1.0)
             reference["T_first_contact"] = load.temperature_at(s_touch)
-    extra = {"paper": PAPER, "stability_cost": stability_cost,
-             "critical_mode": label, "stability_classes": class_values,
-             "secondary_mode": secondary_mode,
-             "symmetry_planes": [p.name for p in path_model.planes],
-             "post_buckling_planes": [p.name for p in post_planes],
-             "mesh_divisions": divisions(case),
-             "imperfection_amplitude": amplitude0, "walls": sides,
-             "penalty": [w.penalty for w in walls], "events": events.texts(),
-             **checks.summary_extra()}
-    return SceneResult(quantities, units, reference, extra)
+    return reference

@@ -99,6 +99,13 @@ import math
 import numpy as np
 from scipy.optimize import root
 
+# the shape rule's vocabulary (shape_code -> name / axis) and its threshold: the minor
+# curvature over its natural value at the saddle/cylinder boundary; shared by the scene and
+# the plots, so it lives with the theory rather than in either
+SHAPES = {0: "flat", 1: "saddle", 2: "cylinder", 3: "cylinder"}
+SHAPE_AXES = {0: None, 1: None, 2: "director", 3: "across"}
+HALF = 0.5
+
 # ---------------------------------------------------------------------------- eigen-strains
 
 

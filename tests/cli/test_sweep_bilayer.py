@@ -40,7 +40,14 @@ def test_sweep_draws_the_bilayer_figures(sweep):
     assert sorted({(r["length"], r["aspect_ratio"]) for r in records}) == [
         (0.75e-3, 1.0), (0.75e-3, 2.0), (1.25e-3, 1.0), (1.25e-3, 2.0)]
     sweep_json = json.loads((sweep / "sweep.json").read_text())
-    assert all(p["status"] == "ok" for p in sweep_json["points"])
+    # on these coarse 0.25 mm elements the film's regularisation costs more than 1 % of the
+    # curvature: a point may say so (warning), and for no other reason
+    assert all(p["status"] in ("ok", "warning") for p in sweep_json["points"])
+    for record in records:
+        summary = record["summary"]
+        if summary["status"] == "warning":
+            assert all(r.startswith("film_bending_regularisation")
+                       for r in summary["reasons"]), summary["reasons"]
 
 
 def test_transition_size_interpolates_in_log_length(sweep):

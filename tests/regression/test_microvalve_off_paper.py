@@ -39,6 +39,17 @@ def _euler(thickness, length, convention, current_section=False):
     return brentq(excess, 52.4, 80.5)
 
 
+def _ok_or_secondary(summary):
+    """ok, or warning for one reason only: a secondary bifurcation after first contact (the
+    beam pressed on the wall near T_NI loses stability in another class; reported)."""
+    if summary["status"] == "ok":
+        return
+    q = summary["quantities"]
+    assert summary["status"] == "warning", summary.get("error")
+    assert q["T_secondary"] is not None and q["T_secondary"] > q["T_first_contact"]
+    assert all(r.startswith("followed_branch_stable") for r in summary["reasons"])
+
+
 def _run(tmp_path, name, *overrides):
     out = tmp_path / name
     summary = run_case(CASE, out=out, overrides=[*COARSE, *overrides])
@@ -52,7 +63,7 @@ def test_additive_3d_buckles_and_touches_the_wall(tmp_path):
     the elastica estimate eps - eps_c = (pi g / 2L)^2."""
     summary, results = _run(tmp_path, "additive", "lce.convention=additive")
     q, path = summary["quantities"], results.path
-    assert summary["status"] == "ok", summary.get("reasons")
+    _ok_or_secondary(summary)
     assert summary["critical_mode"] == "sideways"
     T = path["temperature"]
     along_c = _stretches(q["T_critical"], "additive")[0]
@@ -137,9 +148,5 @@ def test_valves_reach_the_final_temperature_on_the_buckled_branch(
     q = summary["quantities"]
     assert q["T_final"] == pytest.approx(80.5, abs=1e-6)
     assert math.isfinite(q["T_critical"]) and q["T_first_contact"] is not None
-    if summary["status"] == "ok":
-        assert q["T_secondary"] is None
-        assert abs(q["max_deflection"]) > 0.5 * results.case["contact"]["gap"]
-    else:  # the only acceptable warning: a secondary instability, reported with its place
-        assert q["T_secondary"] is not None, summary["reasons"]
-        assert all("followed_branch_stable" in r for r in summary["reasons"])
+    assert abs(q["max_deflection"]) > 0.5 * results.case["contact"]["gap"]
+    _ok_or_secondary(summary)  # the only acceptable warning: a secondary instability
