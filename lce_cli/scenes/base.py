@@ -55,6 +55,10 @@ class SubspacePath:
         self.load_derivative = path.load_derivative
         self.mass = path.mass
         self.initial_state = path.initial_state
+        if callable(getattr(path, "norm", None)):
+            # the path problem's own (force-scaled) norm: Newton's tolerances on the subspace
+            # are then relative to the structure's forces, as on the full problem
+            self.norm = path.norm
 
     def stability_tangent(self, state: np.ndarray, load_parameter: float):
         return self.stability_problem.tangent_at_full(self.to_full(state, load_parameter),
@@ -107,20 +111,88 @@ def newton_options(case) -> dict:
             "reuse_tangent": a.reuse_tangent}
 
 
-def follow_heating(scene: Scene, case, recorder, quantities: Callable[[np.ndarray, float], dict],
-                   stop=None):
-    """Load control from the reference (s = 0) to the final temperature (s = 1)."""
+GROWTH_FACTOR = 1.5  # load_control's step growth after a quick convergence (passed explicitly,
+QUICK_ITERATIONS = 4  # so a checkpoint's next step size is the one load_control would take)
+
+
+def next_step_size(info: dict, initial_step: float, max_step: float) -> float:
+    """The step load control takes after the converged point ``info`` reports (its
+    ``step_size`` and ``iterations``): grown by ``GROWTH_FACTOR`` up to ``max_step`` after at
+    most ``QUICK_ITERATIONS`` Newton iterations, else the same; ``initial_step`` after the
+    start point.  (A step shortened to land on the segment's end does not grow, but it ends
+    the segment: the next one starts from its own initial step.)  A load control that reports
+    the step it takes next (``info["next_step"]``) is taken at its word."""
+    if info.get("next_step") is not None:
+        return float(info["next_step"])
+    this = float(info.get("step_size") or 0.0)
+    if this <= 0.0:
+        return float(initial_step)
+    if int(info.get("iterations", QUICK_ITERATIONS + 1)) <= QUICK_ITERATIONS:
+        return float(min(this * GROWTH_FACTOR, max_step))
+    return this
+
+
+def checkpointed_load_control(problem, state: np.ndarray, s_start: float, s_end: float, *,
+                              recorder, stage: str, record: Callable, initial_step: float,
+                              max_step: float, data: Callable[[], dict] | dict | None = None,
+                              step_offset: int = 0, recorded: bool = False, monitor=None,
+                              **options):
+    """:func:`lce_cli.solver.continuation.load_control` from ``s_start`` to ``s_end`` whose
+    every converged point is recorded (``record(step, s, state, info)``) and then
+    checkpointed as ``stage`` (``recorder.checkpoint``: the state, the load parameter, the step
+    load control takes next and ``data()``), so ``--resume`` continues from it.
+
+    ``step_offset`` numbers the points after earlier segments; ``recorded`` says the start
+    point is already recorded (a later segment, or a resumed one): its step 0 is then neither
+    recorded nor checkpointed again.  ``monitor(step, s, state, info)`` sees every new point
+    before it is recorded.  A resumed segment restarts with ``initial_step`` = the
+    checkpoint's step size and without the secant predictor of the two last points (the first
+    step's predictor is the Euler tangent), so it converges to the uninterrupted path's
+    equilibria within the Newton tolerance, not bit for bit."""
     from lce_cli.solver.continuation import load_control
 
+    def callback(step, s, x, info):
+        if step == 0 and recorded:
+            return
+        if monitor is not None:
+            monitor(step_offset + step, s, x, info)
+        record(step_offset + step, s, x, info)
+        recorder.checkpoint(stage, step_offset + step, s, x,
+                            next_step_size(info, initial_step, max_step),
+                            data() if callable(data) else dict(data or {}))
+
+    return load_control(problem, state, s_start, s_end, initial_step=initial_step,
+                        max_step=max_step, callback=callback, growth_factor=GROWTH_FACTOR,
+                        quick_iterations=QUICK_ITERATIONS, **options)
+
+
+def follow_heating(scene: Scene, case, recorder, quantities: Callable[[np.ndarray, float], dict],
+                   stop=None, stage: str = "heating"):
+    """Load control from the reference (s = 0) to the final temperature (s = 1), every step
+    recorded and checkpointed as ``stage``.  With ``--resume`` it continues from the stage's
+    checkpoint (state, load parameter, step size; the steps before it count against
+    ``analysis.max_steps``); ``quantities`` is evaluated at the restart point, unrecorded, so
+    a scene's closures know the state a finished stage ended in.  Returns load control's
+    :class:`PathResult`, or None when the resumed stage had nothing left to do."""
     analysis = case.analysis
     initial_step = 1.0 / case.temperature.steps
+    max_step = initial_step * 4
+    state, s_start, step_size, offset = scene.problem.initial_state(), 0.0, initial_step, 0
+    point = recorder.resume_point(stage)
+    if point is not None:
+        state, s_start = point["state"], point["load_parameter"]
+        step_size, offset = point["step_size"], point["step"]
+        quantities(state, s_start)
+        if offset >= analysis.max_steps or (stop is not None and stop(s_start, state)):
+            return None
 
-    def callback(step, load_parameter, state, info):
-        recorder.record(step, load_parameter, state, quantities(state, load_parameter), info)
+    def record(step, load_parameter, x, info):
+        recorder.record(step, load_parameter, x, quantities(x, load_parameter), info)
 
-    return load_control(
-        scene.problem, scene.problem.initial_state(), 0.0, 1.0,
-        initial_step=initial_step, min_step=analysis.min_step, max_step=initial_step * 4,
-        callback=callback, stop=stop, keep_states=False, max_steps=analysis.max_steps,
-        newton_options=newton_options(case),
+    return checkpointed_load_control(
+        scene.problem, state, s_start, 1.0, recorder=recorder, stage=stage, record=record,
+        initial_step=step_size, max_step=max_step, step_offset=offset,
+        recorded=point is not None, data=lambda: {"done": bool(recorder.reached == 1.0)},
+        min_step=analysis.min_step, stop=stop, keep_states=False,
+        max_steps=analysis.max_steps - offset, newton_options=newton_options(case),
     )

@@ -67,7 +67,10 @@ def build(case) -> Scene:
                     inverse_bulk_modulus(case.lce.E, case.lce.nu))
     x = assembler.basis.doflocs
     if _is_axis_aligned(load.director[:dim]) or np.allclose(load.director[:dim], 0):
-        fixed = np.concatenate([dim * np.flatnonzero(np.isclose(x[d], 0.0)) + d
+        # a tolerance relative to the block (np.isclose's default atol of 1e-8 m puts every
+        # node of a cube below ~50 nm on a symmetry plane)
+        fixed = np.concatenate([dim * np.flatnonzero(np.isclose(x[d], 0.0, rtol=0.0,
+                                                                atol=1e-9 * size)) + d
                                 for d in range(dim)])
         constraints = Constraints(assembler.n_u, fixed)
     else:
@@ -111,9 +114,9 @@ def analytic_stretches(load, load_parameter: float) -> dict[str, float]:
 
 
 def analyse(scene: Scene, case, recorder) -> SceneResult:
-    """The heating path under load control, then the run's own checks: a free block must
-    follow eq. 1 exactly and stay stress-free (except in plane strain, whose held
-    out-of-plane stretch stresses it)."""
+    """The heating path under load control (checkpointed: ``--resume`` continues it), then the
+    run's own checks: a free block must follow eq. 1 exactly and stay stress-free (except in
+    plane strain, whose held out-of-plane stretch stresses it)."""
     from lce_cli.analysis.checks import Checks
 
     final: dict[str, float] = {}

@@ -1,0 +1,164 @@
+"""Issue 14: ``lce run --resume`` of the real scenes gives the uninterrupted run's answer.
+
+Each test runs a coarse case uninterrupted, then again in a subprocess that is killed with
+SIGKILL (by pid) once it has checkpointed a given number of steps of a given stage, resumes
+it (``run_case(..., resume=True)``, as ``lce run --resume``) and compares every summary
+quantity with the uninterrupted run.
+
+The subprocess is the real ``lce`` entry point with ``Recorder.checkpoint`` wrapped: after the
+chosen checkpoint it writes a marker file and waits, so the kill lands at a known step of a
+running analysis (results.h5 open, lock held, summary.json "running"), not at a random time.
+
+Tolerance: a resumed load-control segment restarts from the checkpoint's state, load
+parameter and step size, but without the secant through the two last points (its first
+predictor is the Euler tangent), so each later step converges to the same equilibrium only
+within the Newton tolerance (``analysis.rtol`` relative to the load force), not bit for bit.
+Quantities are compared to ``RESUME_RTOL`` = 1e-8 relative where that holds; a scene whose
+Newton tolerance is looser (the bilayer's ``analysis.rtol`` 1e-5) is compared to a tolerance
+derived from it (see the test).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from lce_cli.pipeline import run_case
+from lce_cli.results import read_results
+
+REPO = Path(__file__).resolve().parents[2]
+RESUME_RTOL = 1e-8
+NO_FILES = ["output.plots=false", "output.xdmf=false"]
+
+# the real lce, killed from outside once it has written a chosen checkpoint
+PAUSING_LCE = """
+import os, sys, time
+from pathlib import Path
+from lce_cli import pipeline
+
+stage = os.environ["LCE_TEST_PAUSE_STAGE"]
+after = int(os.environ["LCE_TEST_PAUSE_AFTER"])
+marker = Path(os.environ["LCE_TEST_PAUSE_MARKER"])
+original = pipeline.Recorder.checkpoint
+seen = [0]
+
+def checkpoint(self, name, *args, **kwargs):
+    original(self, name, *args, **kwargs)
+    if name == stage:
+        seen[0] += 1
+        if seen[0] == after:
+            marker.write_text(str(os.getpid()))
+            time.sleep(600)
+
+pipeline.Recorder.checkpoint = checkpoint
+from lce_cli.cli.main import main
+sys.exit(main(sys.argv[1:]))
+"""
+
+
+def _sets(items) -> list[str]:
+    return [part for item in items for part in ("--set", item)]
+
+
+def _summary(out: Path) -> dict:
+    return json.loads((out / "summary.json").read_text())
+
+
+def kill_after_checkpoints(case: Path, out: Path, overrides: list[str], stage: str,
+                           after: int, timeout: float = 300.0) -> int:
+    """Run ``case`` into ``out`` in a subprocess, SIGKILL it by pid once it has written its
+    ``after``-th checkpoint of ``stage``; returns the number of path steps it left."""
+    marker = out.parent / f"{out.name}.paused"
+    env = {**os.environ, "LCE_TEST_PAUSE_STAGE": stage, "LCE_TEST_PAUSE_AFTER": str(after),
+           "LCE_TEST_PAUSE_MARKER": str(marker)}
+    process = subprocess.Popen([sys.executable, "-c", PAUSING_LCE, "run", str(case), "-o",
+                                str(out), "--quiet", *_sets(overrides)], env=env,
+                               stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + timeout
+    try:
+        while not marker.exists():
+            if process.poll() is not None:
+                raise AssertionError(f"the run ended before checkpoint {after} of {stage!r}: "
+                                     f"{process.stderr.read()}")
+            if time.monotonic() > deadline:
+                raise AssertionError(f"no checkpoint {after} of {stage!r} in {timeout} s")
+            time.sleep(0.05)
+        os.kill(process.pid, signal.SIGKILL)
+        process.wait(30)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.wait(30)
+        process.stderr.close()
+    assert process.returncode == -signal.SIGKILL
+    assert _summary(out)["status"] == "running"  # killed mid-run: nothing was finalised
+    return len(read_results(out).steps)
+
+
+def relative_differences(expected: dict, got: dict,
+                         scales: dict[str, float] | None = None) -> dict[str, float]:
+    """|got - expected| / max(|expected|, scale) per quantity: ``scales`` names the natural
+    scale of a quantity that is itself round-off (a stress-free block's stress: E; eq. 1's
+    error: 1), whose relative change says nothing; 0 for two nulls, inf for one."""
+    assert set(got) == set(expected)
+    differences = {}
+    for name, value in expected.items():
+        other = got[name]
+        if value is None or other is None:
+            differences[name] = 0.0 if value is None and other is None else math.inf
+            continue
+        scale = max(abs(value), (scales or {}).get(name, 0.0)) or 1.0
+        differences[name] = abs(other - value) / scale
+    return differences
+
+
+def resume_and_compare(tmp_path: Path, case: Path, overrides: list[str], stage: str,
+                       after: int, scales: dict[str, float] | None = None
+                       ) -> tuple[dict, dict, dict, int]:
+    """Uninterrupted run, killed run, resume: (reference, resumed, differences, steps left)."""
+    reference = run_case(case, out=tmp_path / "reference", overrides=overrides)
+    out = tmp_path / "resumed"
+    killed_at = kill_after_checkpoints(case, out, overrides, stage, after)
+    resumed = run_case(case, out=out, overrides=overrides, resume=True)
+    assert reference["status"] == resumed["status"]
+    differences = relative_differences(reference["quantities"], resumed["quantities"], scales)
+    worst = max(differences, key=differences.get)
+    print(f"{case.stem}: killed after {killed_at} steps; largest relative difference "
+          f"{differences[worst]:.3g} ({worst})")
+    return reference, resumed, differences, killed_at
+
+
+def assert_within(differences: dict[str, float], tolerance: float) -> None:
+    beyond = {name: value for name, value in differences.items() if not value <= tolerance}
+    assert not beyond, f"beyond {tolerance:g} relative: {beyond}"
+
+
+def assert_same_path(reference: Path, resumed: Path, names, rtol: float) -> None:
+    """The resumed results.h5 continues the path without a gap or a repeat."""
+    import numpy as np
+
+    path, path_resumed = read_results(reference).path, read_results(resumed).path
+    assert len(path_resumed["load_parameter"]) == len(path["load_parameter"])
+    for name in names:
+        np.testing.assert_allclose(path_resumed[name], path[name], rtol=rtol, atol=1e-14,
+                                   err_msg=name)
+
+
+# -- the scenes ----------------------------------------------------------------------------
+def test_cuboid_resumed_after_kill_9_equals_the_uninterrupted_run(tmp_path):
+    overrides = [*NO_FILES, "temperature.steps=12"]
+    # max_stress (~1e-11 E) and stretch_error (~1e-12) are round-off: compared on E and 1
+    reference, resumed, differences, killed_at = resume_and_compare(
+        tmp_path, REPO / "cases" / "cuboid.yaml", overrides, "heating", after=3,
+        scales={"max_stress": 60e3, "stretch_error": 1.0})
+    assert 0 < killed_at < len(read_results(tmp_path / "reference").steps)
+    assert resumed["status"] == "ok"
+    assert_within(differences, RESUME_RTOL)
+    assert_same_path(tmp_path / "reference", tmp_path / "resumed",
+                     ("load_parameter", "temperature", "stretch_x", "stretch_z"), RESUME_RTOL)
