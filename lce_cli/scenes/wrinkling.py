@@ -61,6 +61,7 @@ from lce_cli.scenes.base import (
     Scene,
     SceneResult,
     SubspacePath,
+    checkpointed_load_control,
     inverse_bulk_modulus,
     newton_options,
     output_mesh,
@@ -523,10 +524,20 @@ def ratio_row(case, geometry: Geometry, search: dict | None = None,
             analytic["strain_critical_bonded"], analytic["strain_critical_half_space"]]
 
 
+CRITICAL_STAGE = "critical point"  # checkpoint stages (``--resume``)
+HEATING_STAGE = "heating"
+
+
 def _follow(case, cell: Cell, problem: FEProblem, s_critical: float, strain_critical: float,
-            mode_u: np.ndarray, callback) -> None:
-    """Heating path on the imperfect cell with branch switching at the critical load."""
-    from lce_cli.solver.continuation import load_control
+            mode_u: np.ndarray, callback, recorder) -> None:
+    """Heating path on the imperfect cell with branch switching at the critical load.
+
+    Three segments, every converged point recorded (``callback``) and checkpointed as
+    ``HEATING_STAGE`` with the segment it belongs to (``phase``): load control to just below
+    the critical load (``below``), the branch switch (``switch``), load control to the final
+    temperature (``above``; ``full`` without a critical load in range).  With ``--resume`` the
+    path continues from the checkpoint: the rest of its segment from the checkpoint's state,
+    load parameter and step size, then the segments after it."""
     from lce_cli.solver.newton import newton
 
     geometry = cell.geometry
@@ -534,32 +545,47 @@ def _follow(case, cell: Cell, problem: FEProblem, s_critical: float, strain_crit
     step = 1.0 / case.temperature.steps
     common = dict(min_step=case.analysis.min_step, max_step=step, newton_options=options,
                   keep_states=False)
-    counter = {"step": 0}
+    point = recorder.resume_point(HEATING_STAGE)
+    phase = point["data"].get("phase") if point is not None else None
 
-    def record(k, s, state, info):
-        callback(counter["step"], s, state, info)
-        counter["step"] += 1
+    def segment(name, state, s0, s1, initial, offset, recorded):
+        return checkpointed_load_control(
+            problem, state, s0, s1, recorder=recorder, stage=HEATING_STAGE, record=callback,
+            initial_step=initial, step_offset=offset, recorded=recorded,
+            data={"phase": name}, **common)
 
+    if point is not None:
+        state, s0, offset = point["state"], point["load_parameter"], point["step"]
     if not (0.0 < s_critical < 1.0):
-        load_control(problem, problem.initial_state(), 0.0, 1.0, initial_step=step,
-                     callback=record, **common)
+        if point is None:
+            segment("full", problem.initial_state(), 0.0, 1.0, step, 0, False)
+        elif s0 < 1.0:
+            segment("full", state, s0, 1.0, point["step_size"], offset, True)
         return
     s_below = s_critical * (1.0 - 1e-3)
-    below = load_control(problem, problem.initial_state(), 0.0, s_below,
-                         initial_step=min(step, s_below), callback=record, **common)
-    state = below.final_state
     s_next = min(s_critical + 0.5 * step, 1.0)
-    full = problem.full_state(state, s_below)
-    current = cell.amplitude(full)
-    target = theory.amplitude_eq3(geometry.h, geometry.film_strain(s_next), strain_critical)
-    mode_reduced = cell.reduce_displacement(problem, mode_u)
-    predictor = state + max(target - current, 0.0) * mode_reduced
-    solved = newton(problem, predictor, s_next, **options)
-    record(0, s_next, solved.state, {"iterations": solved.iterations})
-    if s_next < 1.0:
-        load_control(problem, solved.state, s_next, 1.0, initial_step=step,
-                     callback=lambda k, s, x, info: None if k == 0 else record(k, s, x, info),
-                     **common)
+    if point is None or phase == "below":
+        if point is None:
+            below = segment("below", problem.initial_state(), 0.0, s_below,
+                            min(step, s_below), 0, False)
+            state, offset = below.final_state, below.steps
+        elif s0 < s_below:
+            below = segment("below", state, s0, s_below, point["step_size"], offset, True)
+            state, offset = below.final_state, offset + below.steps
+        # the branch switch: the first step beyond starts from the mode at eq. 3's amplitude
+        full = problem.full_state(state, s_below)
+        current = cell.amplitude(full)
+        target = theory.amplitude_eq3(geometry.h, geometry.film_strain(s_next), strain_critical)
+        mode_reduced = cell.reduce_displacement(problem, mode_u)
+        predictor = state + max(target - current, 0.0) * mode_reduced
+        solved = newton(problem, predictor, s_next, **options)
+        offset += 1
+        callback(offset, s_next, solved.state, {"iterations": solved.iterations})
+        recorder.checkpoint(HEATING_STAGE, offset, s_next, solved.state, step,
+                            {"phase": "switch"})
+        state, s0, phase, point = solved.state, s_next, "switch", {"step_size": step}
+    if s0 < 1.0:
+        segment("above", state, s0, 1.0, point["step_size"], offset, True)
 
 
 def _write_array(recorder, name: str, data, attrs: dict) -> None:
@@ -631,6 +657,37 @@ def _critical_point(scene, case, recorder, geometry, counts, timing) -> dict:
             "s_critical": s_critical, "T_onset": T_onset}
 
 
+def _critical_data(found: dict, timing: dict) -> dict:
+    """What a resumed run needs of the finished critical-point stage (JSON; the mode is the
+    checkpoint's state): the wavelength search, the analysis cell's critical point and the
+    stage's timing."""
+    search = {key: found["search"][key] for key in ("wavelength", "strain_critical",
+                                                    "s_critical", "evaluations", "seconds",
+                                                    "guess")}
+    critical = {key: found["critical"][key] for key in ("s_critical", "strain_critical",
+                                                        "linearised_at", "history", "dofs")}
+    stages = ("wavelength_search", "ratio_study", "analysis_cell_buckling")
+    return {"done": True, "search": search, "critical": critical,
+            "timing": {key: timing[key] for key in stages if key in timing}}
+
+
+def _critical_point_resumed(scene, geometry, counts, wavelengths, point, timing) -> dict:
+    """``_critical_point``'s result from its checkpoint (its tables and mode are already in
+    results.h5): the analysis cell rebuilt at the found wavelength, the mode the stored one."""
+    data = point["data"]
+    search, critical = dict(data["search"]), dict(data["critical"])
+    timing.update(data["timing"])
+    cell = Cell(geometry, wavelengths * search["wavelength"], wavelengths, counts, flat=False)
+    mode_u = np.asarray(point["state"], dtype=float)
+    s_critical = critical["s_critical"]
+    scene.info["problems"].append(cell.periodic)
+    return {"search": search, "cell": cell, "critical": critical, "mode_u": mode_u,
+            "vertex_mode": mode_u.reshape(-1, 2)[cell.assembler.basis.nodal_dofs[0]],
+            "wavelength_cell": cell.dominant_wavelength(mode_u), "s_critical": s_critical,
+            "T_onset": geometry.load.temperature_at(s_critical) if s_critical <= 1
+            else math.nan}
+
+
 def analyse(scene: Scene, case, recorder) -> SceneResult:
     """Critical strain and wavelength (if the film is ever compressed), then the heating path
     on the imperfect cell, with the run's own checks (module docstring)."""
@@ -643,7 +700,13 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     compression = largest_film_compression(geometry)
     found = None
     if compression > COMPRESSION_FLOOR:
-        found = _critical_point(scene, case, recorder, geometry, counts, timing)
+        done = recorder.resume_point(CRITICAL_STAGE)
+        if done is None:
+            found = _critical_point(scene, case, recorder, geometry, counts, timing)
+            recorder.checkpoint(CRITICAL_STAGE, 0, found["s_critical"], found["mode_u"], 0.0,
+                                _critical_data(found, timing))
+        else:
+            found = _critical_point_resumed(scene, geometry, counts, n, done, timing)
         partial.update(strain_critical=found["search"]["strain_critical"],
                        wavelength=found["search"]["wavelength"], T_onset=found["T_onset"])
     s_critical = found["s_critical"] if found else math.inf
@@ -672,7 +735,11 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
 
     started = time.perf_counter()
     mode_u = found["mode_u"] if found else None
-    _follow(case, imperfect, problem, s_critical, eps_c_cell, mode_u, callback)
+    resumed = recorder.resume_point(HEATING_STAGE)
+    if resumed is not None:  # the last state before the interruption (a finished path's end)
+        s, state = resumed["load_parameter"], resumed["state"]
+        track["last"] = (s, state, problem.full_state(state, s))
+    _follow(case, imperfect, problem, s_critical, eps_c_cell, mode_u, callback, recorder)
     timing["post_buckling"] = time.perf_counter() - started
     s_last, state_last, full_last = track["last"]
     eps_last = geometry.film_strain(s_last)

@@ -29,6 +29,8 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
+
 from lce_cli.pipeline import run_case
 from lce_cli.results import read_results
 
@@ -71,9 +73,10 @@ def _summary(out: Path) -> dict:
 
 
 def kill_after_checkpoints(case: Path, out: Path, overrides: list[str], stage: str,
-                           after: int, timeout: float = 300.0) -> int:
+                           after: int, timeout: float = 300.0) -> dict:
     """Run ``case`` into ``out`` in a subprocess, SIGKILL it by pid once it has written its
-    ``after``-th checkpoint of ``stage``; returns the number of path steps it left."""
+    ``after``-th checkpoint of ``stage``; returns the number of path steps it left and that
+    checkpoint's data."""
     marker = out.parent / f"{out.name}.paused"
     env = {**os.environ, "LCE_TEST_PAUSE_STAGE": stage, "LCE_TEST_PAUSE_AFTER": str(after),
            "LCE_TEST_PAUSE_MARKER": str(marker)}
@@ -98,7 +101,16 @@ def kill_after_checkpoints(case: Path, out: Path, overrides: list[str], stage: s
         process.stderr.close()
     assert process.returncode == -signal.SIGKILL
     assert _summary(out)["status"] == "running"  # killed mid-run: nothing was finalised
-    return len(read_results(out).steps)
+    return {"steps": len(read_results(out).steps), "data": last_checkpoint(out, stage)}
+
+
+def last_checkpoint(out: Path, stage: str) -> dict:
+    """The ``data`` of ``stage``'s last complete checkpoint in OUT/results.h5."""
+    import h5py
+
+    with h5py.File(out / "results.h5", "r") as file:
+        groups = [g for g in file["checkpoint"][stage].values() if g.attrs.get("complete")]
+        return json.loads(max(groups, key=lambda g: int(g.attrs["sequence"])).attrs["data"])
 
 
 def relative_differences(expected: dict, got: dict,
@@ -120,18 +132,19 @@ def relative_differences(expected: dict, got: dict,
 
 def resume_and_compare(tmp_path: Path, case: Path, overrides: list[str], stage: str,
                        after: int, scales: dict[str, float] | None = None
-                       ) -> tuple[dict, dict, dict, int]:
-    """Uninterrupted run, killed run, resume: (reference, resumed, differences, steps left)."""
+                       ) -> tuple[dict, dict, dict, dict]:
+    """Uninterrupted run, killed run, resume: (reference, resumed, differences, what the
+    killed run left: its path steps and last checkpoint's data)."""
     reference = run_case(case, out=tmp_path / "reference", overrides=overrides)
     out = tmp_path / "resumed"
-    killed_at = kill_after_checkpoints(case, out, overrides, stage, after)
+    killed = kill_after_checkpoints(case, out, overrides, stage, after)
     resumed = run_case(case, out=out, overrides=overrides, resume=True)
     assert reference["status"] == resumed["status"]
     differences = relative_differences(reference["quantities"], resumed["quantities"], scales)
     worst = max(differences, key=differences.get)
-    print(f"{case.stem}: killed after {killed_at} steps; largest relative difference "
+    print(f"{case.stem}: killed after {killed['steps']} steps; largest relative difference "
           f"{differences[worst]:.3g} ({worst})")
-    return reference, resumed, differences, killed_at
+    return reference, resumed, differences, killed
 
 
 def assert_within(differences: dict[str, float], tolerance: float) -> None:
@@ -154,11 +167,35 @@ def assert_same_path(reference: Path, resumed: Path, names, rtol: float) -> None
 def test_cuboid_resumed_after_kill_9_equals_the_uninterrupted_run(tmp_path):
     overrides = [*NO_FILES, "temperature.steps=12"]
     # max_stress (~1e-11 E) and stretch_error (~1e-12) are round-off: compared on E and 1
-    reference, resumed, differences, killed_at = resume_and_compare(
+    reference, resumed, differences, killed = resume_and_compare(
         tmp_path, REPO / "cases" / "cuboid.yaml", overrides, "heating", after=3,
         scales={"max_stress": 60e3, "stretch_error": 1.0})
+    killed_at = killed["steps"]
     assert 0 < killed_at < len(read_results(tmp_path / "reference").steps)
     assert resumed["status"] == "ok"
     assert_within(differences, RESUME_RTOL)
     assert_same_path(tmp_path / "reference", tmp_path / "resumed",
                      ("load_parameter", "temperature", "stretch_x", "stretch_z"), RESUME_RTOL)
+
+
+WRINKLING = [*NO_FILES, "mesh.refinement=1"]
+
+
+@pytest.mark.parametrize(("steps", "stage", "after", "phase"), [
+    (8, "critical point", 1, None),  # killed once the critical point is stored: no search again
+    (40, "heating", 3, "below"),  # in the load control below the critical load
+    (8, "heating", 5, "above"),  # past the branch switch
+])
+def test_wrinkling_resumed_after_kill_9_equals_the_uninterrupted_run(tmp_path, steps, stage,
+                                                                     after, phase):
+    overrides = [*WRINKLING, f"temperature.steps={steps}"]
+    reference, resumed, differences, killed = resume_and_compare(
+        tmp_path, REPO / "cases" / "wrinkling.yaml", overrides, stage, after)
+    killed_at = killed["steps"]
+    assert resumed["status"] == reference["status"] == "ok"
+    if phase is not None:
+        assert 0 < killed_at < len(read_results(tmp_path / "reference").steps)
+    assert killed["data"].get("phase") == phase
+    assert_within(differences, RESUME_RTOL)
+    assert_same_path(tmp_path / "reference", tmp_path / "resumed",
+                     ("load_parameter", "film_strain", "amplitude"), RESUME_RTOL)
