@@ -132,6 +132,24 @@ def next_step_size(info: dict, initial_step: float, max_step: float) -> float:
     return this
 
 
+def record_and_checkpoint(recorder, record: Callable, stage: str, step: int, s: float,
+                          state: np.ndarray, step_size: float, data: dict, info=None) -> None:
+    """``record(step, s, state, info)`` then ``recorder.checkpoint(stage, ...)``.  A signal
+    noted during the step is raised by the recorder right after it writes the step
+    (``RunInterrupted``): the step is then checkpointed before the run stops, so a resume
+    continues after it instead of computing it again."""
+    from lce_cli.pipeline import RunInterrupted
+
+    written = getattr(recorder, "steps", None)
+    try:
+        record(step, s, state, info if info is not None else {})
+    except RunInterrupted:
+        if written is not None and recorder.steps > written:  # the step is in results.h5
+            recorder.checkpoint(stage, step, s, state, step_size, data)
+        raise
+    recorder.checkpoint(stage, step, s, state, step_size, data)
+
+
 def checkpointed_load_control(problem, state: np.ndarray, s_start: float, s_end: float, *,
                               recorder, stage: str, record: Callable, initial_step: float,
                               max_step: float, data: Callable[[], dict] | dict | None = None,
@@ -156,10 +174,9 @@ def checkpointed_load_control(problem, state: np.ndarray, s_start: float, s_end:
             return
         if monitor is not None:
             monitor(step_offset + step, s, x, info)
-        record(step_offset + step, s, x, info)
-        recorder.checkpoint(stage, step_offset + step, s, x,
-                            next_step_size(info, initial_step, max_step),
-                            data() if callable(data) else dict(data or {}))
+        record_and_checkpoint(recorder, record, stage, step_offset + step, s, x,
+                              next_step_size(info, initial_step, max_step),
+                              data() if callable(data) else dict(data or {}), info)
 
     return load_control(problem, state, s_start, s_end, initial_step=initial_step,
                         max_step=max_step, callback=callback, growth_factor=GROWTH_FACTOR,

@@ -96,6 +96,7 @@ from lce_cli.scenes.base import (
     Scene,
     SceneResult,
     SubspacePath,
+    checkpointed_load_control,
     inverse_bulk_modulus,
     newton_options,
     output_mesh,
@@ -539,15 +540,38 @@ def heating_targets(case, load) -> list[float]:
     return [s for s in targets if 0.0 < s < 1.0 - 1e-9] + [1.0]
 
 
-def follow_heating(plate: Plate, case, callback, monitor=None) -> dict:
+HEATING_STAGE = "heating"  # checkpoint stages (``--resume``), in the order they run
+STABILITY_STAGE = "stability"
+COMPETING_STAGE = "competing shape"
+
+
+def follow_heating(plate: Plate, case, callback, monitor=None, recorder=None,
+                   data=None) -> dict:
     """Load control through the report temperatures to the final one.  Returns the states at
-    the targets {load_parameter: state}."""
+    the targets {load_parameter: state}.
+
+    With a ``recorder`` every converged point is checkpointed (``HEATING_STAGE``, with
+    ``data()``), and with ``--resume`` the path continues from the checkpoint: the rest of
+    its segment from the checkpoint's state, load parameter and step size, then the later
+    targets.  The states of targets passed before the interruption are not kept (None; the
+    final state, the one the analysis uses, always is)."""
     from lce_cli.solver.continuation import load_control
 
     problem = plate.problem
     step_size = 1.0 / case.temperature.steps
     state, s0 = problem.initial_state(), 0.0
     states, offset = {}, {"steps": 0, "first": True}
+    targets = heating_targets(case, plate.load)
+    point = recorder.resume_point(HEATING_STAGE) if recorder is not None else None
+    resumed_step = None
+    if point is not None:
+        state, s0 = point["state"], point["load_parameter"]
+        offset.update(steps=point["step"], first=False)
+        states = {target: None for target in targets if target < s0}
+        if s0 in targets:
+            states[s0] = state.copy()
+        else:  # inside a segment: its step size goes on; a segment's start takes its own
+            resumed_step = point["step_size"]
 
     def shifted(step, s, x, info):
         if step == 0 and not offset["first"]:
@@ -557,11 +581,24 @@ def follow_heating(plate: Plate, case, callback, monitor=None) -> dict:
             monitor(step, s, x, info)
         callback(offset["steps"] + step, s, x, info)
 
-    for target in heating_targets(case, plate.load):
-        result = load_control(problem, state, s0, target, initial_step=min(step_size,
-                              target - s0), min_step=case.analysis.min_step, max_step=step_size,
-                              callback=shifted, newton_options=newton_options(case),
-                              keep_states=False)
+    options = dict(min_step=case.analysis.min_step, max_step=step_size,
+                   newton_options=newton_options(case), keep_states=False)
+    for target in targets:
+        if target <= s0 and point is not None:
+            continue  # reached before the interruption
+        initial = resumed_step or min(step_size, target - s0)
+        resumed_step = None
+        if recorder is None:
+            result = load_control(problem, state, s0, target, initial_step=initial,
+                                  callback=shifted, **options)
+        else:
+            recorded = not offset["first"]
+            offset["first"] = False
+            result = checkpointed_load_control(
+                problem, state, s0, target, recorder=recorder, stage=HEATING_STAGE,
+                record=lambda k, s, x, info: callback(k, s, x, info), monitor=monitor,
+                initial_step=initial, step_offset=offset["steps"], recorded=recorded,
+                data=data, **options)
         offset["steps"] += result.steps
         state, s0 = result.final_state, target
         states[target] = state.copy()
@@ -671,11 +708,30 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
     def callback(step, s, state, info):
         values = {**path_values(plate, state, s), **_stability_values(tracker, s)}
         rows.append({"load_parameter": s, "temperature": load.temperature_at(s), **values})
-        recorder.record(step, s, state, values, info)
         partial.update({name: values[name] for name in CURVATURE_NAMES})
+        if tracker is not None:  # a bracket holds states: checkpointed on its own, once,
+            for stage, s_b, states_ab, data in tracker.bracket_checkpoints():  # before the step
+                if stage not in written_brackets:
+                    recorder.checkpoint(stage, step, s_b, states_ab, 0.0, data)
+                    written_brackets.add(stage)
+        recorder.record(step, s, state, values, info)
 
+    def heating_data() -> dict:
+        return {"rows": rows, "tracker": tracker.state_data() if tracker is not None else None,
+                "done": bool(rows) and rows[-1]["load_parameter"] == 1.0}
+
+    written_brackets: set[str] = set()
+    resumed = recorder.resume_point(HEATING_STAGE)
+    if resumed is not None:  # the path so far, as the interrupted run had it
+        rows[:] = [{key: math.nan if value is None else value for key, value in row.items()}
+                   for row in resumed["data"]["rows"]]
+        partial.update({name: rows[-1][name] for name in CURVATURE_NAMES})
+        if tracker is not None:
+            tracker.restore(resumed["data"]["tracker"], resumed["load_parameter"],
+                            resumed["state"], recorder.resume_point)
+            written_brackets.update(stage for stage, *_ in tracker.bracket_checkpoints())
     started = time.perf_counter()
-    states = follow_heating(plate, case, callback, tracker)
+    states = follow_heating(plate, case, callback, tracker, recorder, heating_data)
     timing["heating_path"] = time.perf_counter() - started
     quantities, units, reference, shapes = _report(rows, states, load)
     final = rows[-1]
@@ -696,14 +752,31 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
                    "shape": shape_name(final["shape_code"]),
                    "shape_axis": SHAPE_AXES[int(final["shape_code"])], "shapes": shapes}
     if tracker is not None:
-        summary_q, summary_u, extra["stability"] = stability_summary(tracker, load, case,
-                                                                     recorder)
+        done = recorder.resume_point(STABILITY_STAGE)
+        if done is None:
+            summary_q, summary_u, stability = stability_summary(tracker, load, case, recorder)
+            recorder.checkpoint(STABILITY_STAGE, 0, 1.0, states[1.0], 0.0, {
+                "done": True, "quantities": summary_q, "units": summary_u,
+                "stability": stability})
+        else:  # its table and modes are in results.h5 already
+            summary_q = {key: math.nan if value is None else value
+                         for key, value in done["data"]["quantities"].items()}
+            summary_u, stability = done["data"]["units"], done["data"]["stability"]
+        extra["stability"] = stability
         quantities.update(summary_q)
         units.update(summary_u)
     if case.study.competing_shape:
-        started = time.perf_counter()
-        competing = competing_shape(plate, case, states[1.0], final)
-        timing["competing_shape"] = time.perf_counter() - started
+        done = recorder.resume_point(COMPETING_STAGE)
+        if done is None:
+            started = time.perf_counter()
+            competing = competing_shape(plate, case, states[1.0], final)
+            timing["competing_shape"] = time.perf_counter() - started
+            recorder.checkpoint(COMPETING_STAGE, 0, 1.0, states[1.0], 0.0,
+                                {"done": True, "competing": competing,
+                                 "seconds": timing["competing_shape"]})
+        else:
+            competing = done["data"]["competing"]
+            timing["competing_shape"] = done["data"]["seconds"]
         extra["competing_shape"] = competing
         quantities["competing_same_state"] = float(competing["same_state"])
         units["competing_same_state"] = "1"

@@ -93,6 +93,52 @@ class EigenTracker:
             info["lowest_eigenvalue"] = float(np.nanmin(lowest))
         return lowest
 
+    # -- resume: what a checkpoint keeps of the tracker ------------------------------------
+    def state_data(self) -> dict:
+        """The tracker's history as JSON (``--resume``): every row, inertia count and the
+        start's negative counts; the brackets hold states and are checkpointed on their own
+        (:meth:`bracket_checkpoints`)."""
+        return {"rows": [list(row) for row in self.rows],
+                "unstable": [list(counts) for counts in self.unstable],
+                "negatives0": dict(self._negatives0), "seconds": self.seconds}
+
+    def bracket_checkpoints(self) -> list[tuple[str, float, np.ndarray, dict]]:
+        """Every bracket found so far as (stage, load parameter, state, data): the two
+        bracketing states side by side and their load parameters and values."""
+        found = []
+        for kind, brackets in (("eigenvalue", self.brackets),
+                               ("inertia", self.inertia_brackets)):
+            for name, ((s_a, x_a), (s_b, x_b)), values in (
+                    (name, points, values) for name, (points, values) in brackets.items()):
+                found.append((f"bracket {kind} {name}", float(s_b),
+                              np.concatenate([x_a, x_b]),
+                              {"s": [float(s_a), float(s_b)], "values": list(values)}))
+        return found
+
+    def restore(self, data: dict, s: float, state: np.ndarray, brackets) -> None:
+        """Continue a tracker from :meth:`state_data` at the converged point (s, state);
+        ``brackets(stage)`` returns a bracket's checkpoint (or None): those taken up to s are
+        kept."""
+        def number(value):
+            return math.nan if value is None else float(value)
+
+        self.rows = [tuple(number(v) for v in row) for row in data["rows"]]
+        self.unstable = [tuple(None if c is None else int(c) for c in counts)
+                         for counts in data["unstable"]]
+        self._negatives0 = {str(k): int(v) for k, v in data["negatives0"].items()}
+        self.seconds = float(data.get("seconds", 0.0))
+        self._previous = (float(s), np.array(state, dtype=float, copy=True))
+        for kind, store in (("eigenvalue", self.brackets), ("inertia", self.inertia_brackets)):
+            for name in self.classes:
+                point = brackets(f"bracket {kind} {name}")
+                if point is None or point["load_parameter"] > s:
+                    continue
+                (s_a, s_b), values = point["data"]["s"], point["data"]["values"]
+                x_a, x_b = np.split(np.asarray(point["state"], dtype=float), 2)
+                values = tuple(number(v) if kind == "eigenvalue"
+                               else (None if v is None else int(v)) for v in values)
+                store[name] = ([(float(s_a), x_a), (float(s_b), x_b)], values)
+
     def _last_value(self, k: int) -> float:
         """The latest Lanczos value of class k (nan-skipping); nan compares as no change."""
         for row in reversed(self.rows):

@@ -65,6 +65,7 @@ from lce_cli.scenes.base import (
     inverse_bulk_modulus,
     newton_options,
     output_mesh,
+    record_and_checkpoint,
     shear_modulus,
     thermal_load,
 )
@@ -580,9 +581,8 @@ def _follow(case, cell: Cell, problem: FEProblem, s_critical: float, strain_crit
         predictor = state + max(target - current, 0.0) * mode_reduced
         solved = newton(problem, predictor, s_next, **options)
         offset += 1
-        callback(offset, s_next, solved.state, {"iterations": solved.iterations})
-        recorder.checkpoint(HEATING_STAGE, offset, s_next, solved.state, step,
-                            {"phase": "switch"})
+        record_and_checkpoint(recorder, callback, HEATING_STAGE, offset, s_next, solved.state,
+                              step, {"phase": "switch"}, {"iterations": solved.iterations})
         state, s0, phase, point = solved.state, s_next, "switch", {"step_size": step}
     if s0 < 1.0:
         segment("above", state, s0, 1.0, point["step_size"], offset, True)

@@ -11,11 +11,12 @@ running analysis (results.h5 open, lock held, summary.json "running"), not at a 
 
 Tolerance: a resumed load-control segment restarts from the checkpoint's state, load
 parameter and step size, but without the secant through the two last points (its first
-predictor is the Euler tangent), so each later step converges to the same equilibrium only
-within the Newton tolerance (``analysis.rtol`` relative to the load force), not bit for bit.
-Quantities are compared to ``RESUME_RTOL`` = 1e-8 relative where that holds; a scene whose
-Newton tolerance is looser (the bilayer's ``analysis.rtol`` 1e-5) is compared to a tolerance
-derived from it (see the test).
+predictor is the Euler tangent), so its later steps converge to the same equilibria only
+within the Newton tolerance (``analysis.rtol`` relative to the load force: 1e-9, the bilayer's
+1e-5), not bit for bit.  Newton's quadratic convergence ends far below that tolerance, so
+every quantity is compared to ``RESUME_RTOL`` = 1e-8 relative (measured: cuboid 2e-16,
+wrinkling 3e-15, bilayer 3e-11); the cuboid's ``max_stress`` and ``stretch_error``, which are
+round-off of a stress-free block, on their natural scales (E and 1).
 """
 
 from __future__ import annotations
@@ -73,15 +74,16 @@ def _summary(out: Path) -> dict:
 
 
 def kill_after_checkpoints(case: Path, out: Path, overrides: list[str], stage: str,
-                           after: int, timeout: float = 300.0) -> dict:
+                           after: int, *extra: str, timeout: float = 300.0) -> dict:
     """Run ``case`` into ``out`` in a subprocess, SIGKILL it by pid once it has written its
-    ``after``-th checkpoint of ``stage``; returns the number of path steps it left and that
-    checkpoint's data."""
+    ``after``-th checkpoint of ``stage`` (``extra``: more ``lce run`` options, e.g.
+    ``--resume``); returns the number of path steps it left and that checkpoint's data."""
     marker = out.parent / f"{out.name}.paused"
+    marker.unlink(missing_ok=True)
     env = {**os.environ, "LCE_TEST_PAUSE_STAGE": stage, "LCE_TEST_PAUSE_AFTER": str(after),
            "LCE_TEST_PAUSE_MARKER": str(marker)}
     process = subprocess.Popen([sys.executable, "-c", PAUSING_LCE, "run", str(case), "-o",
-                                str(out), "--quiet", *_sets(overrides)], env=env,
+                                str(out), "--quiet", *_sets(overrides), *extra], env=env,
                                stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + timeout
     try:
@@ -199,3 +201,73 @@ def test_wrinkling_resumed_after_kill_9_equals_the_uninterrupted_run(tmp_path, s
     assert_within(differences, RESUME_RTOL)
     assert_same_path(tmp_path / "reference", tmp_path / "resumed",
                      ("load_parameter", "film_strain", "amplitude"), RESUME_RTOL)
+
+
+BILAYER = [*NO_FILES, "geometry.length=1mm", "geometry.width=1mm", "mesh.element_size=0.25mm",
+           "temperature.steps=4", "study.competing_shape=true"]
+
+
+def test_bilayer_resumed_twice_after_kill_9_equals_the_uninterrupted_run(tmp_path):
+    """Killed inside the second heating segment (70 -> 80 degC), resumed and killed again
+    once the stability stage is stored (in the competing shape), resumed to the end."""
+    import h5py
+
+    case = REPO / "cases" / "bilayer.yaml"
+    reference = run_case(case, out=tmp_path / "reference", overrides=BILAYER)
+    out = tmp_path / "resumed"
+    first = kill_after_checkpoints(case, out, BILAYER, "heating", 4)
+    second = kill_after_checkpoints(case, out, BILAYER, "stability", 1, "--resume")
+    resumed = run_case(case, out=out, overrides=BILAYER, resume=True)
+    steps = len(read_results(tmp_path / "reference").steps)
+    assert 0 < first["steps"] < steps and second["steps"] == steps
+    assert not first["data"]["done"] and second["data"]["done"]
+    with h5py.File(out / "results.h5", "r") as file:
+        assert set(file["checkpoint"]) >= {"heating", "stability", "competing shape"}
+    assert resumed["status"] == reference["status"]
+    differences = relative_differences(reference["quantities"], resumed["quantities"])
+    worst = max(differences, key=differences.get)
+    print(f"bilayer: killed after {first['steps']} steps and in the competing shape; largest "
+          f"relative difference {differences[worst]:.3g} ({worst})")
+    assert_within(differences, RESUME_RTOL)
+
+
+def test_bilayer_tracker_brackets_survive_the_checkpoint_store(tmp_path):
+    """A crossing bracketed before the interruption (two states) is restored from its own
+    checkpoint, a bracket taken after the restart point is not; rows and counts come back
+    with their NaNs and Nones."""
+    import numpy as np
+
+    from lce_cli.results import ResultsWriter
+    from lce_cli.scenes.bilayer_stability import EigenTracker
+
+    tracker = EigenTracker.__new__(EigenTracker)
+    tracker.classes = ("SS", "AA")
+    tracker.rows = [(0.0, 2.0, 3.0), (0.5, 1.0, math.nan), (0.75, -1.0, 1.0)]
+    tracker.unstable = [(0, 0), (0, None), (1, 0)]
+    tracker._negatives0, tracker.seconds = {"SS": 7, "AA": 5}, 1.5
+    x = [np.arange(4.0) + k for k in range(3)]
+    tracker.brackets = {"SS": ([(0.5, x[1]), (0.75, x[2])], (1.0, -1.0))}
+    tracker.inertia_brackets = {"SS": ([(0.5, x[1]), (0.75, x[2])], (0, 1)),
+                                "AA": ([(0.75, x[2]), (0.9, x[2] + 1)], (0, 2))}
+    points, cells = np.zeros((2, 3)), np.array([[0, 1]])
+    with ResultsWriter(tmp_path, {"scene": "bilayer"}, points, cells, "line") as writer:
+        for stage, s, state, data in tracker.bracket_checkpoints():
+            writer.checkpoint(stage, 2, s, state, 0.0, data)
+        writer.checkpoint("heating", 2, 0.75, x[2], 0.25, {"tracker": tracker.state_data()})
+    with ResultsWriter(tmp_path, {"scene": "bilayer"}, points, cells, "line",
+                       resume=True) as writer:
+        stored = writer.checkpoints()
+    restored = EigenTracker.__new__(EigenTracker)
+    restored.classes, restored.brackets, restored.inertia_brackets = ("SS", "AA"), {}, {}
+    heating = stored["heating"]
+    restored.restore(heating["data"]["tracker"], heating["load_parameter"], heating["state"],
+                     stored.get)
+    assert restored.rows[:1] == tracker.rows[:1] and math.isnan(restored.rows[1][2])
+    assert restored.unstable == tracker.unstable and restored._negatives0 == {"SS": 7, "AA": 5}
+    assert set(restored.brackets) == {"SS"} and set(restored.inertia_brackets) == {"SS"}
+    (s_a, x_a), (s_b, x_b) = restored.brackets["SS"][0]
+    assert (s_a, s_b) == (0.5, 0.75) and restored.brackets["SS"][1] == (1.0, -1.0)
+    np.testing.assert_array_equal(x_a, x[1])
+    np.testing.assert_array_equal(x_b, x[2])
+    assert restored.inertia_brackets["SS"][1] == (0, 1)
+    assert restored._previous[0] == 0.75
