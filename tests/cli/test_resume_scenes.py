@@ -271,3 +271,39 @@ def test_bilayer_tracker_brackets_survive_the_checkpoint_store(tmp_path):
     np.testing.assert_array_equal(x_b, x[2])
     assert restored.inertia_brackets["SS"][1] == (0, 1)
     assert restored._previous[0] == 0.75
+
+
+def test_a_step_recorded_as_a_signal_arrives_is_checkpointed_and_not_redone(tmp_path,
+                                                                            monkeypatch):
+    """SIGINT during a cuboid step: the step is written, checkpointed, the run stops
+    (interrupted); the resume continues after that step and equals the uninterrupted run."""
+    from lce_cli import pipeline
+    from lce_cli.pipeline import RunInterrupted
+
+    case, overrides = REPO / "cases" / "cuboid.yaml", [*NO_FILES, "temperature.steps=12"]
+    reference = run_case(case, out=tmp_path / "reference", overrides=overrides)
+    original, calls = pipeline.Recorder.record, [0]
+
+    def record(self, *args, **kwargs):
+        calls[0] += 1
+        if calls[0] == 3:  # arrives during the step: noted, raised once it is written
+            os.kill(os.getpid(), signal.SIGINT)
+        return original(self, *args, **kwargs)
+
+    monkeypatch.setattr(pipeline.Recorder, "record", record)
+    out = tmp_path / "interrupted"
+    with pytest.raises(RunInterrupted):
+        run_case(case, out=out, overrides=overrides)
+    monkeypatch.setattr(pipeline.Recorder, "record", original)
+    assert _summary(out)["status"] == "interrupted"
+    assert len(read_results(out).steps) == 3
+    import h5py
+
+    with h5py.File(out / "results.h5", "r") as file:
+        (point,) = file["checkpoint/heating"].values()
+        assert point.attrs["step"] == 2 and point.attrs["written_steps"] == 3
+    resumed = run_case(case, out=out, overrides=overrides, resume=True)
+    differences = relative_differences(reference["quantities"], resumed["quantities"],
+                                       {"max_stress": 60e3, "stretch_error": 1.0})
+    assert_within(differences, RESUME_RTOL)
+    assert_same_path(tmp_path / "reference", out, ("load_parameter", "stretch_x"), RESUME_RTOL)
