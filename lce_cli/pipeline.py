@@ -504,10 +504,12 @@ def _run_scene(case: Any, out: Path, source: str | None, overrides: Any, quiet: 
     write_summary(out, quantities=outcome.quantities, units=outcome.units,
                   reference=outcome.reference,
                   extra={"status": "ok", **outcome.extra, **provenance}, **common)
+    # a run stopped on purpose before any path (analysis.stop_after) has nothing to draw
+    early = bool(outcome.extra.get("stopped_after"))
     try:
-        if case.output.xdmf:
+        if case.output.xdmf and not early:
             write_xdmf(out)
-        if case.output.plots:
+        if case.output.plots and not early:
             from lce_cli.post.plots import draw
 
             recorder.enter("plots")

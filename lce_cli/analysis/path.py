@@ -32,13 +32,16 @@ class PathSolvers:
                    arclength_tolerances={"rtol": a.rtol, "atol": a.atol})
 
     def load_control(self, problem, state: np.ndarray, s_from: float, s_to: float,
-                     callback=None, step: float | None = None):
-        """Load control from s_from to s_to (steps of at most ``step``, default nominal)."""
+                     callback=None, step: float | None = None,
+                     initial_step: float | None = None):
+        """Load control from s_from to s_to (steps of at most ``step``, default nominal; the
+        first one ``initial_step``, e.g. the next step of a checkpoint being resumed)."""
         from lce_cli.solver.continuation import load_control
 
         step = self.step if step is None else step
+        first = step if not initial_step or initial_step <= 0 else min(initial_step, step)
         return load_control(problem, state, s_from, s_to, callback=callback,
-                            initial_step=step, min_step=self.min_step, max_step=step,
+                            initial_step=first, min_step=self.min_step, max_step=step,
                             newton_options=self.newton_options, keep_states=False,
                             max_steps=self.max_steps)
 

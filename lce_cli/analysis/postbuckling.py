@@ -112,10 +112,12 @@ class Events:
 
 def follow_through(problem, state: np.ndarray, s_start: float, s_end: float, *,
                    callback: Callable, load_control: Callable, arclength: Callable,
-                   events: Events, temperature_at: Callable[[float], float]):
+                   events: Events, temperature_at: Callable[[float], float],
+                   initial_step: float | None = None):
     """Load control from ``s_start`` to ``s_end``; at a step cut below its minimum (a limit
     point, a snap) hand over to pseudo-arclength from the last converged state.  The callback
-    sees every converged point once, with a running step index."""
+    sees every converged point once, with a running step index.  ``initial_step``: the first
+    load step (a resumed path continues with the step it had planned)."""
     last = {"state": state, "s": s_start, "count": 0}
 
     def record(step, s, x, info):
@@ -126,7 +128,10 @@ def follow_through(problem, state: np.ndarray, s_start: float, s_end: float, *,
         callback(last["count"], s, x, info)
 
     try:
-        return load_control(problem, state, s_start, s_end, callback=record)
+        if initial_step is None:
+            return load_control(problem, state, s_start, s_end, callback=record)
+        return load_control(problem, state, s_start, s_end, callback=record,
+                            initial_step=initial_step)
     except StepTooSmallError as error:
         events.add("limit_point", last["s"], f"load control could not pass"
                    f" T = {temperature_at(last['s']):.3f} degC ({error}); continued by"
@@ -213,7 +218,7 @@ def lowest_eigenvalue_of(problem, view=None) -> Callable:
 
 def follow_buckled(problem, solvers, callback: Callable, s_critical: float,
                    direction: np.ndarray, amplitude_of: Callable, target: Callable,
-                   branch: int, events: Events) -> dict:
+                   branch: int, events: Events, resume: dict | None = None) -> dict:
     """The heating path (s from 0 to 1) through a bifurcation at ``s_critical`` onto the
     verified buckled branch, then to the end through its events; returns the switch's report.
 
@@ -222,42 +227,63 @@ def follow_buckled(problem, solvers, callback: Callable, s_critical: float,
     measured on the microvalve), switches at a quarter step past it
     (:func:`switch_branch`; ``direction`` moves ``amplitude_of(state, s)`` by +1, ``target(s)``
     the expected amplitude) and continues by :func:`follow_through`.  Without a critical point
-    in (0, 1) it is the plain path.  ``callback(k, s, state, info)`` sees every point once.
+    in (0, 1) it is the plain path.  ``callback(k, s, state, info)`` sees every point once;
+    ``info`` carries what a restart needs: ``phase`` ('path', 'below' the switch, 'buckled'),
+    ``switch`` (the report, once made) and ``next_step``.  ``resume``: such a point (keys
+    state, s, next_step, phase, switch, count) to continue from instead of the reference.
     """
     temperature_at = problem.load.temperature_at
+    crossing = 0.0 < s_critical < 1.0
+    phase = {"name": "below" if crossing else "path", "switch": None}
     count = {"k": 0}
 
     def counted(_step, s, state, info):
+        info = {**(info or {}), "phase": phase["name"], "switch": phase["switch"]}
         callback(count["k"], s, state, info)
         count["k"] += 1
 
-    start = solvers.newton(problem, problem.initial_state(), 0.0)
-    counted(0, 0.0, start, {})
-    if not (0.0 < s_critical < 1.0):
-        follow_through(problem, start, 0.0, 1.0, callback=counted,
-                       load_control=solvers.load_control, arclength=solvers.arclength,
-                       events=events, temperature_at=temperature_at)
-        return {"ok": True, "attempts": []}
-    s_below = max(s_critical - 0.25 * solvers.step, 0.5 * s_critical)
-    below = solvers.load_control(problem, start, 0.0, s_below,
-                                 callback=lambda k, s, x, i: counted(k, s, x, i) if k else None)
-    s_above = min(s_critical + 0.25 * solvers.step, 1.0)
-    switch = switch_branch(lambda guess, s: solvers.newton(problem, guess, s),
-                           lowest_eigenvalue_of(problem), lambda x: amplitude_of(x, s_above),
-                           below.final_state, s_below, s_above, direction, target, branch,
-                           continuation=lambda x, a, b: solvers.arclength_to(problem, x, a, b))
-    if switch.state is None:
-        from lce_cli.solver.errors import ConvergenceError
+    def through(state, s, first_step):
+        if s < 1.0:
+            follow_through(problem, state, s, 1.0, callback=counted,
+                           load_control=solvers.load_control, arclength=solvers.arclength,
+                           events=events, temperature_at=temperature_at,
+                           initial_step=first_step)
 
-        raise ConvergenceError("branch switch: Newton failed on every attempt: "
-                               + "; ".join(switch.attempts))
-    counted(0, switch.load_parameter, switch.state, {"branch_switch": switch.attempts})
-    if switch.load_parameter < 1.0:
-        follow_through(problem, switch.state, switch.load_parameter, 1.0, callback=counted,
-                       load_control=solvers.load_control, arclength=solvers.arclength,
-                       events=events, temperature_at=temperature_at)
-    return {"ok": switch.ok, "attempts": switch.attempts, "amplitude": switch.amplitude,
-            "eigenvalue": switch.eigenvalue, "load_parameter": switch.load_parameter}
+    if resume is None:
+        state, s, first_step = solvers.newton(problem, problem.initial_state(), 0.0), 0.0, None
+        counted(0, 0.0, state, {})
+    else:
+        state, s, first_step = resume["state"], resume["s"], resume.get("next_step")
+        phase.update(name=resume["phase"], switch=resume.get("switch"))
+        count["k"] = int(resume["count"]) + 1
+    if phase["name"] == "path":
+        through(state, s, first_step)
+        return {"ok": True, "attempts": []}
+    if phase["name"] == "below":
+        s_below = max(s_critical - 0.25 * solvers.step, 0.5 * s_critical)
+        if s < s_below:
+            state = solvers.load_control(
+                problem, state, s, s_below, initial_step=first_step,
+                callback=lambda k, t, x, i: counted(k, t, x, i) if k else None).final_state
+        s_above = min(s_critical + 0.25 * solvers.step, 1.0)
+        switch = switch_branch(
+            lambda guess, t: solvers.newton(problem, guess, t), lowest_eigenvalue_of(problem),
+            lambda x: amplitude_of(x, s_above), state, s_below, s_above, direction, target,
+            branch, continuation=lambda x, a, b: solvers.arclength_to(problem, x, a, b))
+        if switch.state is None:
+            from lce_cli.solver.errors import ConvergenceError
+
+            raise ConvergenceError("branch switch: Newton failed on every attempt: "
+                                   + "; ".join(switch.attempts))
+        phase["name"] = "buckled"
+        phase["switch"] = {"ok": bool(switch.ok), "attempts": switch.attempts,
+                           "amplitude": float(switch.amplitude),
+                           "eigenvalue": float(switch.eigenvalue),
+                           "load_parameter": float(switch.load_parameter)}
+        state, s, first_step = switch.state, switch.load_parameter, None
+        counted(0, s, state, {})
+    through(state, s, first_step)
+    return phase["switch"]
 
 
 class ClassWatch:
@@ -267,24 +293,36 @@ class ClassWatch:
     a wall snaps antisymmetrically about mid-span, or buckles along its height), so the
     inertia of each class's tangent at the branch's state is counted at every step
     (``class_problems``: the model's problems of the other classes, on the same mesh, walls
-    included); the first change in any class is located on its lowest eigenvalue.
+    included).  The first change in a class is located at once on its lowest eigenvalue
+    (``newton(guess, s)``, to ``tolerance`` in s), so the watch's state is a few numbers that a
+    checkpoint can hold (:meth:`state`, :meth:`restore`).
     """
 
-    def __init__(self, problem, class_problems: dict[str, object], inertia: Callable):
+    def __init__(self, problem, class_problems: dict[str, object], inertia: Callable,
+                 newton: Callable, tolerance: float):
         from lce_cli.analysis.critical import ClassView
         from lce_cli.solver.stability import stability_tangent
 
-        self.problem = problem
+        self.problem, self._newton, self._tolerance = problem, newton, tolerance
         self.views = {"post-buckling model": problem}
         self.views.update({label: ClassView(problem, other)
                            for label, other in class_problems.items()})
         self.watches = {label: InertiaWatch(
             lambda x, s, v=view: stability_tangent(v, x, s), inertia)
             for label, view in self.views.items()}
+        self.located: dict[str, float] = {}  # class -> load parameter of its crossing
 
     def __call__(self, s: float, state: np.ndarray) -> float:
         """Negative directions summed over the classes (NaN without an LDL^T)."""
-        counts = [watch(s, state) for watch in self.watches.values()]
+        counts = []
+        for label, watch in self.watches.items():
+            counts.append(watch(s, state))
+            if watch.bracket is not None and label not in self.located:
+                lowest = lowest_eigenvalue_of(self.problem, self.views[label])
+                found = locate_secondary(watch, self._newton,
+                                         lambda x, t, f=lowest: f(x, t)[0], self._tolerance)
+                self.located[label] = found[0] if found is not None else s
+                watch.bracket = "located"  # the bracket's states are no longer needed
         known = [c for c in counts if c is not None]
         return float(sum(known)) if known else math.nan
 
@@ -293,14 +331,30 @@ class ClassWatch:
         counts = [c for w in self.watches.values() for _, c in w.counts if c is not None]
         return max(counts) if counts else None
 
-    def first_secondary(self, newton: Callable, tolerance: float
-                        ) -> tuple[float, str] | None:
+    def first_secondary(self) -> tuple[float, str] | None:
         """(load parameter, class label) of the earliest located crossing, or None."""
-        first = None
-        for label, watch in self.watches.items():
-            lowest = lowest_eigenvalue_of(self.problem, self.views[label])
-            found = locate_secondary(watch, newton, lambda x, s, f=lowest: f(x, s)[0],
-                                     tolerance)
-            if found is not None and (first is None or found[0] < first[0]):
-                first = (found[0], label)
-        return first
+        if not self.located:
+            return None
+        label = min(self.located, key=self.located.get)
+        return self.located[label], label
+
+    def state(self) -> dict:
+        """What a checkpoint keeps: per class the reference count, the counts so far and the
+        located crossing."""
+        return {"located": dict(self.located), "classes": {
+            label: {"reference": w.reference, "counts": [[float(a), b] for a, b in w.counts]}
+            for label, w in self.watches.items()}}
+
+    def restore(self, data: dict, s: float, state: np.ndarray) -> None:
+        """Continue from a checkpoint taken at (s, state) after the watch's last step."""
+        self.located = {k: float(v) for k, v in data.get("located", {}).items()}
+        for label, saved in data.get("classes", {}).items():
+            watch = self.watches.get(label)
+            if watch is None:
+                continue
+            watch.reference = saved["reference"]
+            watch.counts = [(a, b) for a, b in saved["counts"]]
+            last = watch.counts[-1][1] if watch.counts else None
+            watch._previous = (s, np.array(state, copy=True), last)
+            if label in self.located:
+                watch.bracket = "located"

@@ -54,6 +54,7 @@ PATH_UNITS = {
     # microvalve
     "midspan_deflection": "m", "midspan_deflection_free": "m",
     "midspan_deflection_elastica": "m", "clearance": "m", "contact_force": "N",
+    "buckling_amplitude": "m",
     "contact_length": "m", "max_contact_pressure": "Pa", "max_penetration": "m",
     "max_penetration_at_penalty_points": "m", "max_von_mises": "Pa", "min_axial_stress": "Pa",
     # wrinkling

@@ -44,7 +44,7 @@ from scipy.optimize import brentq
 from skfem import MeshHex, MeshQuad
 
 from lce_cli.analysis.checks import Checks, postbuckling_checks
-from lce_cli.analysis.critical import class_stage, class_table, first_critical
+from lce_cli.analysis.critical import ClassView, class_stage, class_table, first_critical
 from lce_cli.analysis.path import PathSolvers
 from lce_cli.analysis.postbuckling import ClassWatch, Events, follow_buckled
 from lce_cli.analysis.symmetry import (
@@ -244,6 +244,19 @@ def elastica_deflection(case, load, load_parameter: float, strain_critical: floa
 
 
 # ----------------------------------------------------------------------------- stability
+def _load_tolerance(case, load, temperature: float | None = None) -> float:
+    """A quarter of ``analysis.critical_tolerance`` (K) as a load-parameter tolerance at
+    ``temperature`` (default: the Euler estimate, or mid-range): ds/dT varies along eq. 1
+    and is infinite at T_NI, so the conversion is local."""
+    if temperature is None or not math.isfinite(temperature):
+        temperature = euler_critical_temperature(case, load)
+    if not math.isfinite(temperature):
+        temperature = 0.5 * (load.T_reference + load.T_final)
+    low = min(temperature, load.T_NI - 0.02)
+    ds_dT = abs(load.load_parameter_at(low + 0.01) - load.load_parameter_at(low - 0.01)) / 0.02
+    return 0.25 * case.analysis.critical_tolerance * ds_dT
+
+
 def critical_point(case, counts=None, load=None, labels: list[str] | None = None) -> dict:
     """T_critical over the parity classes of the director-kept planes (or the ``labels``)."""
     load = load or thermal_load(case)
@@ -256,12 +269,7 @@ def critical_point(case, counts=None, load=None, labels: list[str] | None = None
                         PathSolvers.from_case(case), keep_path=labels is None
                         or classes[0].label in labels)
     classes = {c.label: c for c in classes}
-    T_guess = euler_critical_temperature(case, load)
-    T_guess = T_guess if math.isfinite(T_guess) else 0.5 * (load.T_reference + load.T_final)
-    ds_dT = abs(load.load_parameter_at(min(T_guess + 0.01, load.T_NI))
-                - load.load_parameter_at(T_guess - 0.01)) / 0.02
-    tolerance = 0.25 * case.analysis.critical_tolerance * ds_dT
-    result = first_critical(stage, s_max=1.0, tolerance=tolerance)
+    result = first_critical(stage, s_max=1.0, tolerance=_load_tolerance(case, load))
     predictions = [c.predicted for c in result.classes.values()]
     s_linear = min(predictions) if predictions else math.inf
     return {
@@ -432,8 +440,16 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
     """T_critical over every class with its two-mesh error estimate, and the Euler references
     for the critical mode's direction (``quantities`` filled as they are known)."""
     load = scene.load
+    point = recorder.resume_point("critical")
+    if point is not None and point["data"].get("done"):
+        fine = resumed_critical(case, load, point)
+        quantities.update({k: _number(v) for k, v in point["data"]["quantities"].items()})
+        for note in fine["notes"]:
+            checks.note(note)
+        return fine
     recorder.stage("critical point (all symmetry classes)", 0.0)
     fine = critical_point(case, load=load)
+    fine["class_table"] = class_table(fine["result"], load.temperature_at)
     for note in fine["notes"]:
         checks.note(note)
     label = fine["critical_mode"]
@@ -463,7 +479,45 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
         quantities["T_critical_error_estimate"] = abs(
             fine["T_critical"] - coarse["T_critical"]) / (ratio**ORDER_GRADED - 1.0)
     scene.info["problems"] += fine["problems"]
+    # a resumed run starts after this stage: its results and the mode (as the state)
+    mode = fine["mode"] if fine["mode"] is not None else np.zeros(1)
+    recorder.checkpoint("critical", 0, fine["s_critical"] if label else 1.0, mode, 0.0, {
+        "done": True, "quantities": {k: quantities[k] for k in CRITICAL_QUANTITIES
+                                     if k in quantities},
+        "critical_mode": label, "notes": fine["notes"], "class_table": fine["class_table"],
+        "s_critical": fine["s_critical"], "T_critical": fine["T_critical"],
+        "solves": fine["solves"], "eigensolves": fine["eigensolves"]})
     return fine
+
+
+CRITICAL_QUANTITIES = ("T_critical_linear", "T_critical", "T_critical_euler",
+                       "T_critical_euler_current_section", "T_critical_euler_sideways",
+                       "T_critical_euler_along_height", "T_critical_coarse",
+                       "T_critical_error_estimate")
+
+
+def _number(value) -> float:
+    """A float read back from a checkpoint's JSON (where NaN was written as null)."""
+    return math.nan if value is None else float(value)
+
+
+def resumed_critical(case, load, point: dict) -> dict:
+    """The critical stage's result from its checkpoint: the model and class views rebuilt
+    (cheap), the numbers and the mode read back."""
+    data = point["data"]
+    planes, notes = kept_planes(symmetry_planes(case), case.lce.director)
+    model = BeamModel(case, planes, load=load)
+    classes = {c.label: c for c in model.classes()}
+    label = data["critical_mode"]
+    path = model.problem(model.classes()[0])
+    views = {c.label: (path if c.is_fundamental else ClassView(path, model.problem(c)))
+             for c in model.classes()}
+    return {"T_critical": _number(data["T_critical"]), "s_critical": _number(data["s_critical"]),
+            "critical_mode": label, "mode": point["state"] if label else None,
+            "classes": classes, "class": classes.get(label) if label else None,
+            "model": model, "views": views, "notes": notes, "class_table": data["class_table"],
+            "solves": data["solves"], "eigensolves": data["eigensolves"], "dofs": path.size,
+            "problems": [path]}
 
 
 class PostBuckling:
@@ -499,50 +553,79 @@ class PostBuckling:
         self.strain_critical = axial_strain(load, fine["s_critical"]) if self.found else math.inf
         self.s_critical = fine["s_critical"]
 
-    def follow(self, case, problem: FEProblem, callback, events: Events) -> dict:
-        """Onto the verified buckled branch at T_critical, then to T_final."""
+    def follow(self, case, problem: FEProblem, callback, events: Events,
+               resume: dict | None = None) -> dict:
+        """Onto the verified buckled branch at T_critical, then to T_final (or on from a
+        checkpoint's point)."""
         load = problem.load
         return follow_buckled(
             problem, PathSolvers.from_case(case), callback, self.s_critical,
             case.analysis.branch * reduced(problem, self.mode_u),
             lambda x, s: self.amplitude(problem.full_state(x, s)[: problem.assembler.n_u]),
             lambda s: elastica_deflection(case, load, s, self.strain_critical),
-            case.analysis.branch, events)
+            case.analysis.branch, events, resume=resume)
+
+
+def _resume_of(point: dict | None) -> dict | None:
+    """follow_buckled's resume point from a stage checkpoint (None: start afresh)."""
+    if point is None:
+        return None
+    data = point["data"]
+    return {"state": point["state"], "s": point["load_parameter"],
+            "next_step": point["step_size"] or None,  # 0: not a load-control point
+            "phase": data["phase"], "switch": data["switch"],
+            "count": point["step"]}
 
 
 def free_path(case, post: PostBuckling, sides, recorder, scene: Scene) -> dict:
     """The wall-free path (the deflection without the channel, and first contact where its
     clearance to the walls' planes reaches zero: smooth there, unlike the penalised one)."""
+    from lce_cli.solver.newton import newton
+
     load, free = scene.load, post.imperfect.problem()
     scene.info["problems"].append(free)
     walls = _walls(case, free, sides, post.perfect.mesh)  # measure only: not in the problem
-    curve: list[tuple[float, float]] = []
-    touch: dict = {"last": None, "bracket": None}
+    point = recorder.resume_point("free_path")
+    saved = point["data"] if point is not None else {}
+    curve = [tuple(c) for c in saved.get("curve", [])]
+    touch: dict = {"last": None, "T": _number(saved.get("T_first_contact"))}
+    if point is not None:
+        s0, x0 = point["load_parameter"], point["state"]
+        touch["last"] = (s0, x0, clearance_of(walls, free, free.full_state(x0, s0), s0))
+    if saved.get("done"):
+        return {"curve": curve, "T_first_contact": touch["T"]}
 
     def clearance(full, s):
-        return min((float(w.gap(full[: free.assembler.n_u], s).min()) for w in walls),
-                   default=math.inf)
+        return clearance_of(walls, free, full, s)
 
     def callback(step, s, state, info):
         recorder.stage(f"T={load.temperature_at(s):.2f} degC", s)
         full = free.full_state(state, s)
         curve.append((load.temperature_at(s), midspan_deflection(case, free, full)))
-        point = (s, state.copy(), clearance(full, s))
-        if touch["bracket"] is None and point[2] < 0 and touch["last"] is not None:
-            touch["bracket"] = (touch["last"], point)
-        touch["last"] = point
+        here = (s, state.copy(), clearance(full, s))
+        if not math.isfinite(touch["T"]) and here[2] < 0 and touch["last"] is not None:
+            touch["T"] = _refine_contact(free, clearance, touch["last"], here, load, newton,
+                                         newton_options(case))
+        touch["last"] = here
+        recorder.checkpoint("free_path", step, s, state, info.get("next_step", 0.0), {
+            "phase": info["phase"], "switch": info["switch"], "curve": curve,
+            "T_first_contact": touch["T"]})
 
     recorder.enter("path without the wall")
-    post.follow(case, free, callback, Events())
+    post.follow(case, free, callback, Events(), resume=_resume_of(point))
     recorder.write_array("free_path/temperature", np.array([c[0] for c in curve]))
     recorder.write_array("free_path/midspan_deflection", np.array([c[1] for c in curve]))
-    T_touch = math.nan
-    if touch["bracket"] is not None:
-        from lce_cli.solver.newton import newton
+    last = touch["last"]
+    recorder.checkpoint("free_path", len(curve), last[0], last[1], 0.0, {
+        "done": True, "phase": "buckled", "switch": None, "curve": curve,
+        "T_first_contact": touch["T"]})
+    return {"curve": curve, "T_first_contact": touch["T"]}
 
-        T_touch = _refine_contact(free, clearance, *touch["bracket"], load, newton,
-                                  newton_options(case))
-    return {"curve": curve, "T_first_contact": T_touch}
+
+def clearance_of(walls, problem: FEProblem, full: np.ndarray, s: float) -> float:
+    """Smallest gap between the beam's sampled side faces and the walls' planes (m)."""
+    return min((float(w.gap(full[: problem.assembler.n_u], s).min()) for w in walls),
+               default=math.inf)
 
 
 def contact_path(case, post: PostBuckling, sides, recorder, scene: Scene, free: dict | None,
@@ -557,10 +640,20 @@ def contact_path(case, post: PostBuckling, sides, recorder, scene: Scene, free: 
     problem.extra_terms.extend(walls)
     scene.info["problems"].append(problem)
     scene.problem = problem
+    solvers = PathSolvers.from_case(case)
     watch = ClassWatch(problem, {c.label: post.imperfect.problem(c, walls)
-                                 for c in post.imperfect.classes()[1:]}, inertia)
+                                 for c in post.imperfect.classes()[1:]}, inertia,
+                       lambda x, s: solvers.newton(problem, x, s), _load_tolerance(
+                           case, load, free["T_first_contact"] if free else None))
     track = {"peak_von_mises": 0.0, "min_axial_stress": 0.0, "in_contact": False,
              "max_amplitude": 0.0}
+    point = recorder.resume_point("contact_path")
+    if point is not None:
+        saved = point["data"]
+        track.update(saved["track"])
+        for kind, at, text in saved["events"]:
+            events.add(kind, at, text)
+        watch.restore(saved["watch"], point["load_parameter"], point["state"])
     curve = np.array(free["curve"]).T if free else None
 
     def callback(step, s, state, info):
@@ -589,12 +682,15 @@ def contact_path(case, post: PostBuckling, sides, recorder, scene: Scene, free: 
                      "contact_length": values["contact_length"]})
         recorder.record(step, s, state, values, info, problem=problem)
         track["values"], track["s"] = values, s
+        recorder.checkpoint("contact_path", step, s, state, info.get("next_step", 0.0), {
+            "phase": info["phase"], "switch": info["switch"], "events": events.items,
+            "watch": watch.state(), "track": {k: v for k, v in track.items()
+                                              if k not in ("switch", "walls")}})
 
     recorder.enter("path with the wall")
-    track["switch"] = post.follow(case, problem, callback, events)
-    solvers = PathSolvers.from_case(case)
-    secondary = watch.first_secondary(lambda x, s: solvers.newton(problem, x, s),
-                                      tolerance=1e-4 / case.temperature.steps)
+    track["switch"] = post.follow(case, problem, callback, events,
+                                  resume=_resume_of(point))
+    secondary = watch.first_secondary()
     track["T_secondary"], track["secondary_mode"] = math.nan, None
     if secondary is not None:
         track["T_secondary"], track["secondary_mode"] = load.temperature_at(secondary[0]), \
@@ -645,6 +741,20 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
                    ("path with the wall", 4.0)])
     recorder.enter("critical point")
     fine = critical_stage(scene, case, recorder, checks, quantities)
+    extra = {"paper": PAPER, "critical_mode": fine["critical_mode"],
+             "stability_classes": fine["class_table"],
+             "stability_cost": {"solves": fine["solves"], "eigensolves": fine["eigensolves"],
+                                "dofs": fine["dofs"]},
+             "symmetry_planes": [p.name for p in fine["model"].planes],
+             "mesh_divisions": divisions(case)}
+    if getattr(case.analysis, "stop_after", "none") == "critical":
+        checks.note("stopped after the critical point (analysis.stop_after: critical): no"
+                    " post-buckling, contact, XDMF or plots")
+        units = {name: "degC" for name in quantities if name.startswith("T_")}
+        units["T_critical_error_estimate"] = "K"
+        return SceneResult(quantities, units, {name: quantities["T_critical_euler"] for name in (
+            "T_critical_euler", "T_critical", "T_critical_linear")},
+            {**extra, "stopped_after": "critical", **checks.summary_extra()})
     post = PostBuckling(case, fine, sides, load)
     recorder.set_mesh(*output_mesh(post.perfect.mesh))
     if post.found:
@@ -678,16 +788,11 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
         checks.note(text)
     units = {name: "degC" for name in quantities if name.startswith("T_")}
     units.update({k: v for k, v in UNITS.items() if k in quantities})
-    extra = {"paper": PAPER, "critical_mode": fine["critical_mode"],
-             "stability_classes": class_table(fine["result"], load.temperature_at),
-             "stability_cost": {"solves": fine["solves"], "eigensolves": fine["eigensolves"],
-                                "dofs": fine["dofs"]},
-             "secondary_mode": track["secondary_mode"],
-             "symmetry_planes": [p.name for p in fine["model"].planes],
-             "post_buckling_planes": [p.name for p in post.planes],
-             "mesh_divisions": divisions(case), "imperfection_amplitude": post.imperfection,
-             "walls": sides, "penalty": [w.penalty for w in track["walls"]],
-             "events": events.texts(), **checks.summary_extra()}
+    extra.update({"secondary_mode": track["secondary_mode"],
+                  "post_buckling_planes": [p.name for p in post.planes],
+                  "imperfection_amplitude": post.imperfection, "walls": sides,
+                  "penalty": [w.penalty for w in track["walls"]], "events": events.texts(),
+                  **checks.summary_extra()})
     return SceneResult(quantities, units, references(case, load, quantities, post, sides),
                        extra)
 

@@ -149,16 +149,17 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
         step += 1
         previous_state, previous_load = current_state, current_load
         current_state, current_load = solved.state, float(target)
+        if solved.iterations <= quick_iterations and this_step >= step_size:
+            step_size = min(step_size * growth_factor, max_step)
+        # next_step: the step this loop takes next (a restart from this point uses it)
         _record(result, step, current_load, current_state, solved.iterations, this_step,
-                keep_states, callback)
+                keep_states, callback, {"next_step": step_size})
         if stop is not None and stop(current_load, current_state):
             result.status = "stopped"
             return result
         if max_steps is not None and step >= max_steps:
             result.status = "max_steps"
             return result
-        if solved.iterations <= quick_iterations and this_step >= step_size:
-            step_size = min(step_size * growth_factor, max_step)
     result.status = "completed"
     return result
 
