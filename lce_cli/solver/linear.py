@@ -1,32 +1,63 @@
 """Sparse direct linear solves: factorize once, solve for many right-hand sides.
 
 Newton, the bordered arclength system and the shift-invert eigensolver all need repeated solves
-with one matrix, so the interface is ``solve = factorize(matrix); x = solve(b)``.
+with one matrix, so the interface is ``solve = factorize(matrix); x = solve(b)``.  The returned
+:class:`Factorization` also says which backend made it (``solve.backend``) and, for a
+symmetric matrix, its inertia (``solve.inertia``: positive, negative, perturbed pivot counts).
+
+Symmetric matrices (the FE tangents, ``K - sigma M``): one LDL^T
+---------------------------------------------------------------------
+The tangents are symmetric to round-off (displacement + pressure multipliers: symmetric
+indefinite), so they are factorized as symmetric indefinite LDL^T by PARDISO (``mtype -2``,
+Bunch-Kaufman pivoting) with **weighted matching and scaling on** (iparm(11) = iparm(13) = 1).
+Why these settings: with PARDISO's defaults, ``mtype -2`` perturbs every zero pressure pivot
+(the pivots are chosen inside supernodes only, and a pressure row has a zero diagonal), which
+makes both the solution (iterative refinement has to repair it) and the inertia wrong; the
+matching pairs each pressure with a displacement into a 2x2 pivot and the perturbed-pivot count
+iparm(14) is 0 on regular tangents.  That count is checked on every factorization: a perturbed
+factorization is never trusted for a solve (the matrix goes to SuperLU, which decides "singular"
+with a condition estimate, as for the unsymmetric route) and is reported in the inertia triple.
+
+Compared with the general LU (``mtype 11``) it replaces, measured in bench/bench_solver.py:
+about 2x faster factorization, 3-4x faster solves, 40 % less memory, and Sylvester's inertia of
+the matrix for free -- the stability test of a path (``inertia`` below) costs one factorization
+that Newton may already have made.
+
+Symbolic analysis reuse.  PARDISO's phase 11 (fill-reducing ordering, matching, symbolic
+factorization) depends only on the sparsity pattern (and, for the matching, on values of the
+same kind), and is 30-60 % of a factorization of a 3D tangent.  Along a path the pattern never
+changes (Newton iterations, steps, each symmetry class's tangent in the stability watch), so one
+PARDISO handle per *pattern* is kept (a small LRU cache keyed by the pattern's arrays) and every
+later factorization with that pattern runs the numeric phase 22 only, into one of the handle's
+``maxfct`` factor slots (several live factorizations of one pattern: the old and the new
+Newton tangent, the bordered system's tangent next to an eigen-solve's shifted one).  The
+matching computed with the first values is kept; if a later factorization with the reused
+analysis perturbs a pivot, a fresh analysis on the current values is made (a new handle that
+replaces the cached one) before the factorization is judged.
 
 Backends
 --------
-* ``pardiso`` (Intel MKL PARDISO through :mod:`pypardiso`) when importable: multithreaded and much
-  faster on 3D problems. Each factorization gets its *own* ``PyPardisoSolver`` instance, because
-  pypardiso caches "the" factorized matrix by content (a copy or a hash) per instance; sharing the
-  module-level solver across several live factorizations would silently refactorize or, with the
-  hash, confuse matrices. The instance's MKL memory is released when the returned callable is
-  garbage collected (``weakref.finalize``).
-* ``scipy`` (:func:`scipy.sparse.linalg.splu`, SuperLU) otherwise; a one-time warning says it is
-  slower.
+* ``pardiso`` (Intel MKL PARDISO, called through ctypes on the library :mod:`pypardiso` loads)
+  when importable: multithreaded and much faster on 3D problems.
+* ``scipy`` (:func:`scipy.sparse.linalg.splu`, SuperLU) otherwise, with the same answers: the
+  same solutions to round-off, and ``inertia`` from a dense LDL^T (:func:`scipy.linalg.ldl`)
+  below ``DENSE_INERTIA_LIMIT`` unknowns, else ``None`` (unknown), computed only when asked.
 
 ``LCE_LINEAR_SOLVER=scipy|pardiso`` forces a backend (``pardiso`` raises if unavailable); the
 ``backend=`` argument of :func:`factorize` overrides the environment.
 
-Both backends use a general (unsymmetric, mtype 11) LU with pivoting so they accept symmetric
-indefinite saddle-point tangents (displacement + pressure multipliers) and give the same answers.
+Unsymmetric matrices (the bordered arclength matrix, anything whose pattern or values are not
+symmetric) take the general LU route: row-then-column equilibration, PARDISO ``mtype 11`` with
+its own handle, or SuperLU.  They have no inertia (``None``).
 
 Singularity
 -----------
-The matrix is first equilibrated (row then column max scaling) so tests are unit independent.
-SuperLU raises on an exactly zero pivot; a tiny pivot triggers a 1-norm condition estimate and a
-condition number above 1e14 raises :class:`LinearSolverError`. PARDISO instead perturbs tiny
-pivots (iparm(14) counts them) and returns a huge, wrong solution; when it perturbed any pivot the
-matrix is handed to the SuperLU path, so both backends report a singular tangent the same way.
+The matrix is first equilibrated (symmetric: Ruiz scaling ``D A D``, which keeps the inertia;
+unsymmetric: row then column max scaling) so tests are unit independent.  SuperLU raises on an
+exactly zero pivot; a tiny pivot triggers a 1-norm condition estimate and a condition number
+above 1e14 raises :class:`LinearSolverError`.  PARDISO instead perturbs tiny pivots (iparm(14)
+counts them) and returns a huge, wrong solution; when it perturbed any pivot the matrix is
+handed to the SuperLU path, so both backends report a singular matrix the same way.
 Non-finite solutions always raise.
 """
 
@@ -34,16 +65,18 @@ from __future__ import annotations
 
 import contextlib
 import copy
+import ctypes
 import logging
 import os
 import time
 import warnings
 import weakref
+import zlib
+from collections import OrderedDict
 from collections.abc import Callable
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from .errors import LinearSolverError
 
@@ -56,6 +89,13 @@ _BACKENDS = ("pardiso", "scipy", "auto")
 # working precision": solutions would carry no correct digit in the near-null direction.
 _PIVOT_RATIO = 1e-10
 _CONDITION_LIMIT = 1e14
+# A matrix is taken as symmetric when, after the symmetric scaling (entries <= 1), no entry
+# differs from its transpose by more than this: assembled tangents differ by ~1e-16, a truly
+# unsymmetric matrix (a bordered system) by O(1).
+_SYMMETRY_TOLERANCE = 1e-10
+# Ruiz sweeps of the symmetric scaling: each halves the log of every row max's distance to 1;
+# three bring a u-p tangent's rows (stiffness ~ G h, constraints ~ h^d) within a few % of 1.
+_RUIZ_SWEEPS = 3
 
 _fallback_warned = False
 
@@ -75,12 +115,14 @@ def pardiso_available() -> bool:
     return _PARDISO_AVAILABLE
 
 
-# Below this many unknowns SuperLU wins (measured on the microvalve tangents, bench/): its
-# factorization is within 2x of PARDISO's up to ~10k unknowns and every solve is 5-30x faster
-# (PARDISO's solve phase costs 2-80 ms whatever the size, and the shift-invert eigen-solves and
-# Newton iterations make many of them); at 27k unknowns PARDISO factorizes 2x faster.
-PARDISO_MIN_SIZE = 20_000
-STATS = {"factorizations": 0, "factor_seconds": 0.0, "solves": 0, "solve_seconds": 0.0}
+# ``auto``: SuperLU below this many unknowns, PARDISO from it on.  Re-measured for the
+# symmetric LDL^T with a reused analysis (bench/bench_solver.py, microvalve tangents): see
+# the figures there.  Unsymmetric matrices keep the LU threshold measured before.
+PARDISO_MIN_SIZE = 2_000
+PARDISO_MIN_SIZE_UNSYMMETRIC = 20_000
+DENSE_INERTIA_LIMIT = 3000
+STATS = {"factorizations": 0, "factor_seconds": 0.0, "solves": 0, "solve_seconds": 0.0,
+         "analyses": 0, "analysis_reuses": 0, "inertias": 0}
 
 
 _preferred: list[str] = []
@@ -112,12 +154,14 @@ def preferred_backend(name: str | None):
         _preferred.pop()
 
 
-def solver_name(backend: str | None = None, size: int | None = None) -> str:
+def solver_name(backend: str | None = None, size: int | None = None,
+                symmetric: bool = True) -> str:
     """Name of the backend :func:`factorize` will use: ``"pardiso"`` or ``"scipy"``.
 
     Resolution order: the ``backend`` argument, then ``$LCE_LINEAR_SOLVER``, then the innermost
     :func:`preferred_backend`, then ``auto``: pardiso if importable and the matrix has at least
-    ``PARDISO_MIN_SIZE`` unknowns (or its size is not given), else scipy.
+    ``PARDISO_MIN_SIZE`` unknowns (``PARDISO_MIN_SIZE_UNSYMMETRIC`` for an unsymmetric one; or
+    its size is not given), else scipy.
     """
     requested = backend if backend is not None else os.environ.get(ENV_VARIABLE, "").strip()
     if not requested and _preferred and _preferred[-1] != "auto":
@@ -133,7 +177,8 @@ def solver_name(backend: str | None = None, size: int | None = None) -> str:
             raise LinearSolverError("pardiso requested but pypardiso/MKL is not importable")
         if requested != "auto":
             return requested
-    if size is not None and size < PARDISO_MIN_SIZE:
+    limit = PARDISO_MIN_SIZE if symmetric else PARDISO_MIN_SIZE_UNSYMMETRIC
+    if size is not None and size < limit:
         return "scipy"
     return "pardiso" if _PARDISO_AVAILABLE else "scipy"
 
@@ -194,31 +239,307 @@ def _equilibrate(csr: sp.csr_matrix) -> tuple[sp.csr_matrix, np.ndarray, np.ndar
     return scaled, row_scale, col_scale
 
 
-def _wrap(scaled_solve: Callable[[np.ndarray], np.ndarray], row_scale: np.ndarray,
-          col_scale: np.ndarray, backend: str) -> Solve:
-    """Turn a solve with ``diag(r) A diag(c)`` into a solve with ``A``; check finiteness."""
+# ---------------------------------------------------------------------------------------------
+# Sparsity patterns: cached structure shared by every matrix with the same pattern
 
-    def solve(rhs: np.ndarray) -> np.ndarray:
-        start = time.perf_counter()
-        rhs = np.asarray(rhs, dtype=np.float64)
-        if rhs.shape[0] != row_scale.size:
-            raise ValueError(f"rhs has {rhs.shape[0]} rows, matrix has {row_scale.size}")
-        if rhs.ndim == 1:
-            x = col_scale * scaled_solve(row_scale * rhs)
-        else:
-            x = col_scale[:, None] * scaled_solve(row_scale[:, None] * rhs)
-        if not np.all(np.isfinite(x)):
-            raise LinearSolverError("linear solve produced non-finite values (singular matrix?)")
-        STATS["solves"] += 1
-        STATS["solve_seconds"] += time.perf_counter() - start
-        return x
 
-    solve.backend = backend  # type: ignore[attr-defined]
-    return solve
+class _Pattern:
+    """A CSR sparsity pattern and what the symmetric route derives from it, computed once.
+
+    ``rows`` (row of every stored entry), ``transpose`` (index of the (j, i) entry of every
+    (i, j) entry, or ``None`` if the pattern is not symmetric), the upper triangle with every
+    diagonal entry (PARDISO's symmetric storage needs the diagonal even where it is zero) as
+    1-based int32 arrays and the positions of the stored entries in it, and the PARDISO handle
+    whose symbolic analysis is reused (``handle``, made on first use).
+    """
+
+    def __init__(self, csr: sp.csr_matrix) -> None:
+        n = csr.shape[0]
+        self.size = n
+        self.indptr = csr.indptr.copy()
+        self.indices = csr.indices.copy()
+        counts = np.diff(self.indptr)
+        self.rows = np.repeat(np.arange(n, dtype=self.indices.dtype), counts)
+        self.empty_row = bool(np.any(counts == 0))
+        self.handle: _Pardiso | None = None
+        self._union = None
+        self.transpose = None
+        positions = sp.csr_matrix((np.arange(1, csr.nnz + 1, dtype=np.float64), self.indices,
+                                   self.indptr), shape=csr.shape)
+        transposed = positions.T.tocsr()
+        transposed.sort_indices()
+        if (np.array_equal(transposed.indptr, self.indptr)
+                and np.array_equal(transposed.indices, self.indices)):
+            self.transpose = transposed.data.astype(np.int64) - 1
+        # upper triangle plus the full diagonal (sorted by row, then column); the source of
+        # every entry is its position in the full pattern's data, -1 for an added zero diagonal
+        upper = np.flatnonzero(self.indices >= self.rows)
+        has_diagonal = np.zeros(n, dtype=bool)
+        has_diagonal[self.rows[self.indices == self.rows]] = True
+        missing = np.flatnonzero(~has_diagonal)
+        rows = np.concatenate([self.rows[upper], missing])
+        cols = np.concatenate([self.indices[upper], missing])
+        source = np.concatenate([upper, np.full(missing.size, -1)])
+        order = np.lexsort((cols, rows))
+        self.upper_source = source[order]
+        self.upper_ia = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=n))]
+                                       ).astype(np.int32) + 1
+        self.upper_ja = cols[order].astype(np.int32) + 1
+
+    def symmetrised(self, csr: sp.csr_matrix) -> tuple[_Pattern, sp.csr_matrix]:
+        """``csr`` on the union of its pattern and its transpose's (absent entries stored as
+        zeros), with that union's pattern.  Why: SciPy's sparse sums drop exact zeros, so
+        ``K - sigma M`` of a symmetric ``K`` can lose an entry on one side of the diagonal
+        (a zero that is -0.0 or 1e-30 on the other) and be structurally unsymmetric."""
+        if self.transpose is not None:
+            return self, csr
+        if self._union is None:
+            n = self.size
+            rows = np.concatenate([self.rows, self.indices]).astype(np.int64)
+            cols = np.concatenate([self.indices, self.rows]).astype(np.int64)
+            source = np.concatenate([np.arange(self.indices.size), np.full(self.indices.size, -1)])
+            key = rows * n + cols
+            order = np.lexsort((-source, key))  # a stored entry before its mirror's stand-in
+            first = np.concatenate([[True], key[order][1:] != key[order][:-1]])
+            keep = order[first]
+            indptr = np.concatenate([[0], np.cumsum(np.bincount(rows[keep], minlength=n))])
+            union = sp.csr_matrix((np.ones(keep.size), cols[keep], indptr), shape=(n, n))
+            self._union = (source[keep], _Pattern(union))
+        source, pattern = self._union
+        data = np.zeros(source.size)
+        present = source >= 0
+        data[present] = csr.data[source[present]]
+        union = sp.csr_matrix((data, pattern.indices, pattern.indptr), shape=csr.shape)
+        union.has_sorted_indices = True
+        return pattern, union
+
+    def matches(self, csr: sp.csr_matrix) -> bool:
+        return (np.array_equal(self.indptr, csr.indptr)
+                and np.array_equal(self.indices, csr.indices))
+
+    def upper_data(self, data: np.ndarray) -> np.ndarray:
+        """The upper-triangle (plus diagonal) values in PARDISO's symmetric storage."""
+        out = np.zeros(self.upper_source.size)
+        present = self.upper_source >= 0
+        out[present] = data[self.upper_source[present]]
+        return out
+
+
+_PATTERN_CACHE: OrderedDict = OrderedDict()
+_PATTERN_CACHE_SIZE = 12
+
+
+def _pattern_of(csr: sp.csr_matrix) -> _Pattern:
+    """The cached :class:`_Pattern` of ``csr`` (LRU, keyed by size, nnz and CRCs of the index
+    arrays, confirmed by comparing them): every tangent of a path has the same pattern, so
+    the pattern's derived arrays and PARDISO analysis are computed once."""
+    key = (csr.shape[0], csr.nnz, zlib.crc32(csr.indptr.tobytes()),
+           zlib.crc32(csr.indices.tobytes()))
+    pattern = _PATTERN_CACHE.get(key)
+    if pattern is not None and pattern.matches(csr):
+        _PATTERN_CACHE.move_to_end(key)
+        return pattern
+    pattern = _Pattern(csr)
+    _PATTERN_CACHE[key] = pattern
+    while len(_PATTERN_CACHE) > _PATTERN_CACHE_SIZE:
+        _PATTERN_CACHE.popitem(last=False)  # a live factorization keeps its handle alive
+    return pattern
+
+
+def clear_cache() -> None:
+    """Forget every cached pattern and symbolic analysis (tests; memory between studies).
+    Live factorizations keep working: each holds its own handle."""
+    _PATTERN_CACHE.clear()
+
+
+def _symmetric_scaling(csr: sp.csr_matrix, pattern: _Pattern) -> np.ndarray:
+    """Ruiz's symmetric equilibration: ``d`` with every row max of ``D A D`` near 1.
+
+    A symmetric scaling keeps the matrix symmetric and its inertia (Sylvester), unlike the
+    row-then-column scaling of the LU route; a single sweep ``d = 1/sqrt(row max)`` leaves a
+    pressure row of a u-p tangent at ~sqrt(constraint^2 / stiffness), i.e. 1e-6 in SI units.
+    """
+    magnitude = np.abs(csr.data)
+    scale = np.ones(csr.shape[0])
+    for _ in range(_RUIZ_SWEEPS):
+        row_max = np.maximum.reduceat(magnitude * scale[pattern.rows] * scale[csr.indices],
+                                      csr.indptr[:-1])
+        if np.any(row_max == 0):
+            raise LinearSolverError("matrix is singular: it has an empty (all-zero) row")
+        scale /= np.sqrt(row_max)
+    return scale
+
+
+# ---------------------------------------------------------------------------------------------
+# PARDISO through ctypes
+
+_mkl_pardiso = None
+_pardiso_prototype = None
+
+
+def _pardiso_function():
+    """MKL's ``pardiso`` entry point, loaded once through pypardiso (which knows where mkl_rt
+    is; constructing a PyPardisoSolver searches for it, ~0.2 s, so it is done once)."""
+    global _mkl_pardiso, _pardiso_prototype
+    if _mkl_pardiso is None:
+        _pardiso_prototype = _pypardiso.PyPardisoSolver(mtype=11)
+        _mkl_pardiso = _pardiso_prototype._mkl_pardiso
+    return _mkl_pardiso
+
+
+_INT_P = ctypes.POINTER(ctypes.c_int32)
+_DOUBLE_P = ctypes.POINTER(ctypes.c_double)
+
+
+def _call(function, pt, maxfct: int, mnum: int, mtype: int, phase: int, n: int, data, ia, ja,
+          perm, iparm, rhs=None) -> tuple[int, np.ndarray | None]:
+    """One PARDISO call; returns (error code, solution or None)."""
+    nrhs = 1 if rhs is None or rhs.ndim == 1 else rhs.shape[1]
+    b = np.zeros(1) if rhs is None else rhs
+    x = np.zeros(1) if rhs is None else np.zeros_like(rhs)
+    error = ctypes.c_int32(0)
+    null_data = np.zeros(1)
+    function(pt.ctypes.data_as(ctypes.POINTER(ctypes.c_int64)),
+             ctypes.byref(ctypes.c_int32(maxfct)), ctypes.byref(ctypes.c_int32(mnum)),
+             ctypes.byref(ctypes.c_int32(mtype)), ctypes.byref(ctypes.c_int32(phase)),
+             ctypes.byref(ctypes.c_int32(n)),
+             (null_data if data is None else data).ctypes.data_as(_DOUBLE_P),
+             ia.ctypes.data_as(_INT_P), ja.ctypes.data_as(_INT_P), perm.ctypes.data_as(_INT_P),
+             ctypes.byref(ctypes.c_int32(nrhs)), iparm.ctypes.data_as(_INT_P),
+             ctypes.byref(ctypes.c_int32(0)), b.ctypes.data_as(_DOUBLE_P),
+             x.ctypes.data_as(_DOUBLE_P), ctypes.byref(error))
+    return error.value, (None if rhs is None else x)
+
+
+def _release_handle(function, pt, maxfct, mtype, n, ia, ja, perm, iparm) -> None:
+    """Phase -1: every factor and the symbolic data of one handle (at its garbage collection).
+    Phase 0 alone (the factors) leaked ~50 MB of ordering and symbolic data per handle on an
+    18k-unknown plate; here phase 0 frees a factor slot for reuse and -1 ends the handle."""
+    try:
+        _call(function, pt, maxfct, 1, mtype, -1, n, None, ia, ja, perm, iparm)
+    except Exception:  # pragma: no cover - best effort at interpreter shutdown
+        pass
+
+
+class _Pardiso:
+    """One PARDISO handle: one matrix type, one sparsity pattern, ``maxfct`` factor slots.
+
+    Phase 11 (analysis) once, then phase 22 (numeric factorization) into a free slot for each
+    matrix with that pattern; phase 33 solves with a slot's factor; phase 0 empties a slot when
+    its :class:`Factorization` is garbage collected; phase -1 frees the handle when the last
+    factorization and the pattern cache have let it go.
+    """
+
+    def __init__(self, mtype: int, n: int, ia: np.ndarray, ja: np.ndarray, maxfct: int) -> None:
+        self.function = _pardiso_function()
+        self.mtype, self.n, self.ia, self.ja, self.maxfct = mtype, n, ia, ja, maxfct
+        self.pt = np.zeros(64, dtype=np.int64)
+        self.perm = np.zeros(n, dtype=np.int32)
+        self.iparm = np.zeros(64, dtype=np.int32)
+        # 1-based iparm(k) = self.iparm[k - 1]
+        settings = {1: 1,      # these settings, not the defaults
+                    2: 2,      # METIS nested dissection ordering
+                    8: 0,      # iterative refinement only where pivots were perturbed
+                    10: 13 if mtype == 11 else 8,  # pivot perturbation 1e-13 / 1e-8
+                    11: 1,     # scaling ...
+                    13: 1,     # ... and weighted matching (see the module docstring)
+                    21: 1,     # Bunch-Kaufman 1x1 and 2x2 pivots (symmetric indefinite)
+                    24: 0, 25: 0, 27: 0, 35: 0}
+        for index, value in settings.items():
+            self.iparm[index - 1] = value
+        self.free_slots = list(range(maxfct, 0, -1))
+        self.analysed_with_values = False
+        weakref.finalize(self, _release_handle, self.function, self.pt, maxfct, mtype, n, ia,
+                         ja, self.perm, self.iparm)
+
+    def analyse(self, data: np.ndarray) -> None:
+        error, _ = _call(self.function, self.pt, self.maxfct, 1, self.mtype, 11, self.n, data,
+                         self.ia, self.ja, self.perm, self.iparm)
+        if error != 0:
+            raise LinearSolverError(f"PARDISO analysis failed (error {error})")
+        STATS["analyses"] += 1
+
+    def factor(self, data: np.ndarray) -> tuple[int, tuple[int, int, int]]:
+        """Numeric factorization into a free slot: (slot, (positive, negative, perturbed))."""
+        slot = self.free_slots.pop()
+        error, _ = _call(self.function, self.pt, self.maxfct, slot, self.mtype, 22, self.n, data,
+                         self.ia, self.ja, self.perm, self.iparm)
+        if error != 0:
+            self.release(slot)
+            raise LinearSolverError(f"PARDISO factorization failed (error {error})")
+        counts = (int(self.iparm[21]), int(self.iparm[22]), int(self.iparm[13]))
+        return slot, counts
+
+    def solve(self, slot: int, data: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+        b = np.asfortranarray(rhs, dtype=np.float64)
+        error, x = _call(self.function, self.pt, self.maxfct, slot, self.mtype, 33, self.n, data,
+                         self.ia, self.ja, self.perm, self.iparm, b)
+        if error != 0:
+            raise LinearSolverError(f"PARDISO solve failed (error {error})")
+        return np.ascontiguousarray(x).reshape(rhs.shape)
+
+    def release(self, slot: int) -> None:
+        """Phase 0 for one slot (its L and U), which becomes free again."""
+        try:
+            _call(self.function, self.pt, self.maxfct, slot, self.mtype, 0, self.n, None,
+                  self.ia, self.ja, self.perm, self.iparm)
+        except Exception:  # pragma: no cover - best effort at interpreter shutdown
+            pass
+        self.free_slots.append(slot)
+
+
+_MAX_FACTORS = 6  # live factorizations of one pattern sharing one analysis
+
+
+def _pardiso_ldlt(pattern: _Pattern, upper: np.ndarray
+                  ) -> tuple[_Pardiso, int, tuple[int, int, int]]:
+    """LDL^T of the symmetric matrix whose PARDISO upper storage is ``upper``, reusing the
+    pattern's analysis; a perturbed pivot under a reused analysis earns a fresh one."""
+    handle = pattern.handle
+    reused = handle is not None and bool(handle.free_slots)
+    if not reused:
+        handle = _Pardiso(-2, pattern.size, pattern.upper_ia, pattern.upper_ja, _MAX_FACTORS)
+        handle.analyse(upper)
+        pattern.handle = handle
+    else:
+        STATS["analysis_reuses"] += 1
+    slot, counts = handle.factor(upper)
+    if counts[2] > 0 and reused:
+        logger.debug("PARDISO perturbed %d pivots with a reused analysis: analysing anew",
+                     counts[2])
+        handle.release(slot)
+        handle = _Pardiso(-2, pattern.size, pattern.upper_ia, pattern.upper_ja, _MAX_FACTORS)
+        handle.analyse(upper)
+        pattern.handle = handle
+        slot, counts = handle.factor(upper)
+    return handle, slot, counts
+
+
+def _lu_pardiso(scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray]:
+    """PARDISO LU (mtype 11, own handle) of an equilibrated unsymmetric matrix; a perturbed
+    pivot hands the verdict (and the solves) to SuperLU."""
+    n = scaled.shape[0]
+    ia = (scaled.indptr + 1).astype(np.int32)
+    ja = (scaled.indices + 1).astype(np.int32)
+    data = scaled.data
+    handle = _Pardiso(11, n, ia, ja, 1)
+    handle.analyse(data)
+    slot, (_, _, perturbed) = handle.factor(data)
+    if perturbed > 0:
+        logger.debug("PARDISO perturbed %d pivots; re-checking with SuperLU", perturbed)
+        handle.release(slot)
+        return _factorize_scipy(scaled)
+    return lambda rhs: handle.solve(slot, data, rhs)
+
+
+# ---------------------------------------------------------------------------------------------
+# SciPy
 
 
 def _factorize_scipy(scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray]:
     """SuperLU of the equilibrated matrix; singular (to working precision) raises."""
+    import scipy.sparse.linalg as spla
+
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", spla.MatrixRankWarning)
@@ -237,20 +558,199 @@ def _factorize_scipy(scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray
     return lu.solve
 
 
-_pardiso_prototype = None
+def _dense_inertia(scaled: sp.spmatrix) -> tuple[int, int, int]:
+    """Counts of a dense LDL^T (Bunch-Kaufman, :func:`scipy.linalg.ldl`): the eigenvalues of
+    the 1x1/2x2 blocks of D by sign (a zero as positive), and how many of them are at
+    round-off (|d| <= 1e-13 max|d|): PARDISO's convention, where a perturbed pivot is
+    counted with the sign it was given."""
+    import scipy.linalg as la
+
+    _, block_diagonal, _ = la.ldl(scaled.toarray())
+    values = np.linalg.eigvalsh(block_diagonal)
+    tiny = 1e-13 * np.abs(values).max() if values.size else 0.0
+    return (int(np.sum(values >= 0)), int(np.sum(values < 0)),
+            int(np.sum(np.abs(values) <= tiny)))
 
 
-def _new_pardiso_solver():
-    """A fresh PyPardisoSolver (mtype 11) with its own PARDISO handle and parameters.
+# ---------------------------------------------------------------------------------------------
+# The factorization object
 
-    ``PyPardisoSolver()`` searches for and loads mkl_rt on every construction (~0.2 s, it runs
-    ``find_library``), which would dominate small Newton solves. We construct one prototype and
-    shallow-copy it, replacing every per-instance mutable array (the handle ``pt``, ``iparm``,
-    ``perm``) and the cached matrix, so instances share only the loaded library.
+
+class Factorization:
+    """``solve(rhs) -> x`` for one factorized matrix, plus what the factorization knows.
+
+    ``backend``: ``"pardiso"`` or ``"scipy"``.  ``symmetric``: the matrix took the LDL^T route.
+    ``ldlt_inertia``: (positive, negative, perturbed) read off the factorization itself
+    (PARDISO's LDL^T), or ``None`` where the factorization is not an LDL^T (SuperLU, or an
+    unsymmetric matrix) -- free to read, so Newton can report the path's inertia at no cost.
+    ``inertia``: the same where known, else a dense LDL^T of the matrix (symmetric, at most
+    ``DENSE_INERTIA_LIMIT`` unknowns; computed once, when first asked), else ``None``.
     """
-    global _pardiso_prototype
-    if _pardiso_prototype is None:
-        _pardiso_prototype = _pypardiso.PyPardisoSolver(mtype=11)
+
+    def __init__(self, scaled_solve, row_scale: np.ndarray, col_scale: np.ndarray,
+                 backend: str, symmetric: bool = False,
+                 counts: tuple[int, int, int] | None = None, scaled_matrix=None) -> None:
+        self._scaled_solve = scaled_solve
+        self._row_scale, self._col_scale = row_scale, col_scale
+        self.backend = backend
+        self.symmetric = symmetric
+        self.ldlt_inertia = counts
+        self._inertia = counts
+        self._scaled_matrix = scaled_matrix if counts is None and symmetric else None
+
+    @property
+    def size(self) -> int:
+        return self._row_scale.size
+
+    @property
+    def inertia(self) -> tuple[int, int, int] | None:
+        if self._inertia is None and self._scaled_matrix is not None:
+            if self._scaled_matrix.shape[0] <= DENSE_INERTIA_LIMIT:
+                self._inertia = _dense_inertia(self._scaled_matrix)
+                STATS["inertias"] += 1
+            self._scaled_matrix = None
+        return self._inertia
+
+    def __call__(self, rhs: np.ndarray) -> np.ndarray:
+        start = time.perf_counter()
+        rhs = np.asarray(rhs, dtype=np.float64)
+        row_scale, col_scale = self._row_scale, self._col_scale
+        if rhs.shape[0] != row_scale.size:
+            raise ValueError(f"rhs has {rhs.shape[0]} rows, matrix has {row_scale.size}")
+        if rhs.ndim == 1:
+            x = col_scale * self._scaled_solve(row_scale * rhs)
+        else:
+            x = col_scale[:, None] * self._scaled_solve(row_scale[:, None] * rhs)
+        if not np.all(np.isfinite(x)):
+            raise LinearSolverError("linear solve produced non-finite values (singular matrix?)")
+        STATS["solves"] += 1
+        STATS["solve_seconds"] += time.perf_counter() - start
+        return x
+
+
+def _symmetric_parts(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray, np.ndarray] | None:
+    """(pattern, scale d, data of D A D) if ``csr`` is symmetric (pattern and values, after
+    scaling, to ``_SYMMETRY_TOLERANCE``), else None.  The scaled data are symmetrised (the
+    mean of each entry and its transpose) so the LDL^T and SuperLU see the same matrix."""
+    if csr.shape[0] == 0:
+        return None
+    pattern, csr = _pattern_of(csr).symmetrised(csr)
+    if pattern.empty_row:
+        return None
+    scale = _symmetric_scaling(csr, pattern)
+    data = csr.data * scale[pattern.rows] * scale[csr.indices]
+    mirrored = data[pattern.transpose]
+    if data.size and np.max(np.abs(data - mirrored)) > _SYMMETRY_TOLERANCE:
+        return None
+    return pattern, scale, 0.5 * (data + mirrored)
+
+
+def _factorize_symmetric(pattern: _Pattern, scale: np.ndarray, data: np.ndarray,
+                         name: str) -> Factorization:
+    size = pattern.size
+    scaled = sp.csr_matrix((data, pattern.indices, pattern.indptr), shape=(size, size))
+    scaled.has_sorted_indices = True
+    if name == "pardiso":
+        upper = pattern.upper_data(data)
+        handle, slot, counts = _pardiso_ldlt(pattern, upper)
+        if counts[2] == 0:
+            def scaled_solve(rhs, handle=handle, slot=slot, upper=upper):
+                return handle.solve(slot, upper, rhs)
+
+            weakref.finalize(scaled_solve, handle.release, slot)
+            return Factorization(scaled_solve, scale, scale, "pardiso", True, counts)
+        # perturbed pivots: the solution would be wrong; SuperLU decides (and solves)
+        logger.debug("PARDISO LDL^T perturbed %d pivots; re-checking with SuperLU", counts[2])
+        handle.release(slot)
+        solve = Factorization(_factorize_scipy(scaled), scale, scale, "pardiso", True, counts)
+        return solve
+    return Factorization(_factorize_scipy(scaled), scale, scale, "scipy", True, None, scaled)
+
+
+def factorize(matrix, backend: str | None = None, symmetric: bool | None = None
+              ) -> Factorization:
+    """Factorize a square sparse (or dense) matrix and return ``solve(rhs) -> x``.
+
+    ``rhs`` may be a vector or a 2D array of right-hand sides (columns). The matrix is copied, so
+    later changes to the caller's matrix do not affect the factorization.  A symmetric matrix
+    is factorized as LDL^T (PARDISO, reusing the analysis of its pattern) or by SuperLU; the
+    returned :class:`Factorization` carries its inertia (see there).  ``symmetric=False``
+    forces the general LU route (benchmarks and tests compare the two); ``None`` decides by
+    the matrix.
+
+    Raises :class:`LinearSolverError` if the matrix is singular (to working precision) or the
+    factorization fails.
+    """
+    start = time.perf_counter()
+    csr = _as_square_csr(matrix)
+    size = csr.shape[0]
+    if size and np.any(np.diff(csr.indptr) == 0):
+        raise LinearSolverError("matrix is singular: it has an empty (all-zero) row")
+    parts = _symmetric_parts(csr) if symmetric is not False else None
+    name = solver_name(backend, size, symmetric=parts is not None)
+    if (backend is None and not os.environ.get(ENV_VARIABLE) and not _PARDISO_AVAILABLE
+            and size >= PARDISO_MIN_SIZE_UNSYMMETRIC):
+        _warn_fallback_once()
+    if parts is not None:
+        solve = _factorize_symmetric(*parts, name)
+    else:
+        scaled, row_scale, col_scale = _equilibrate(csr)
+        scaled_solve = _lu_pardiso(scaled) if name == "pardiso" else _factorize_scipy(scaled)
+        solve = Factorization(scaled_solve, row_scale, col_scale, name)
+    STATS["factorizations"] += 1
+    STATS["factor_seconds"] += time.perf_counter() - start
+    return solve
+
+
+def inertia(matrix) -> tuple[int, int, int] | None:
+    """(positive, negative, perturbed) eigenvalue counts of a symmetric matrix (Sylvester's law
+    of inertia on an LDL^T factorization), or ``None`` where no symmetric-indefinite
+    factorization is available (no PARDISO and more than ``DENSE_INERTIA_LIMIT`` unknowns).
+
+    Why: shift-invert Lanczos returns the eigenvalues *nearest* its shift, so a mode whose
+    eigenvalue jumps far below zero between two path steps (a film wrinkling at the element
+    scale: -5e14 beside +6e9 measured on a bilayer strip) can go unseen; the number of negative
+    pivots cannot.  The matrix is scaled symmetrically first (D A D has A's inertia).
+    ``positive + negative`` is the size; ``perturbed`` of those pivots were at round-off
+    (PARDISO perturbed them; their signs, so the counts, are uncertain by that many).
+    PARDISO: the same LDL^T as :func:`factorize` (mtype -2, weighted matching and scaling, the
+    pattern's analysis reused, so a stability watch that counts at every step pays the numeric
+    factorization only); iparm(14) the pivots it had to perturb (the count is then uncertain:
+    the matrix is singular or nearly so).  Fallback: dense ``scipy.linalg.ldl``.
+
+    Only the upper triangle (and diagonal) is read: a matrix symmetric to round-off is counted
+    as the symmetric matrix of its upper triangle.
+    """
+    csr = _as_square_csr(matrix)
+    size = csr.shape[0]
+    if size == 0:
+        return (0, 0, 0)
+    if np.any(np.diff(csr.indptr) == 0):
+        raise LinearSolverError("matrix has an empty row: inertia undefined (singular)")
+    pattern, csr = _pattern_of(csr).symmetrised(csr)
+    scale = _symmetric_scaling(csr, pattern)
+    data = csr.data * scale[pattern.rows] * scale[csr.indices]
+    STATS["inertias"] += 1
+    if _PARDISO_AVAILABLE:
+        handle, slot, counts = _pardiso_ldlt(pattern, pattern.upper_data(data))
+        handle.release(slot)
+        return counts
+    if size > DENSE_INERTIA_LIMIT:
+        return None
+    upper = sp.triu(sp.csr_matrix((data, pattern.indices, pattern.indptr), shape=csr.shape))
+    return _dense_inertia(upper + sp.triu(upper, k=1).T)
+
+
+def solve(matrix, rhs: np.ndarray, backend: str | None = None) -> np.ndarray:
+    """One-shot convenience: ``factorize(matrix, backend)(rhs)``."""
+    return factorize(matrix, backend)(rhs)
+
+
+# kept for callers of the old private helpers (tests compare the direct PARDISO calls with
+# pypardiso's own solver)
+def _new_pardiso_solver():
+    """A fresh PyPardisoSolver (mtype 11) sharing the loaded library (reference solves)."""
+    _pardiso_function()
     solver = copy.copy(_pardiso_prototype)
     solver.pt = np.zeros_like(_pardiso_prototype.pt)
     solver.iparm = np.zeros_like(_pardiso_prototype.iparm)
@@ -261,184 +761,9 @@ def _new_pardiso_solver():
     return solver
 
 
-def _factorize_pardiso(scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray]:
-    """PARDISO (own instance) of the equilibrated matrix.
-
-    PARDISO does not fail on a singular matrix: it perturbs tiny pivots (iparm(14) counts them)
-    and returns a huge wrong solution. If any pivot was perturbed we hand the verdict (and the
-    solves) to SuperLU, so a singular tangent is reported identically by both backends.
-    """
-    solver = _new_pardiso_solver()
-    try:
-        solver.factorize(scaled)
-    except Exception as error:  # PyPardisoError, ValueError on empty rows
-        _free(solver)
-        raise LinearSolverError(f"PARDISO factorization failed: {error}") from error
-    if int(solver.get_iparm(14)) > 0:
-        logger.debug("PARDISO perturbed %d pivots; re-checking with SuperLU",
-                     int(solver.get_iparm(14)))
-        _free(solver)
-        return _factorize_scipy(scaled)
-
-    direct = _phase33_caller(solver, scaled)
-
-    def scaled_solve(rhs: np.ndarray) -> np.ndarray:
-        try:
-            if direct is not None:
-                return direct(rhs)
-            # `scaled` is the very matrix we factorized, so pypardiso's content check hits and it
-            # runs the solve phase (33) only.
-            return np.asarray(solver.solve(scaled, rhs)).reshape(rhs.shape)
-        except Exception as error:
-            raise LinearSolverError(f"PARDISO solve failed: {error}") from error
-
-    # free the MKL factorization as soon as the solve callable is dropped
-    weakref.finalize(scaled_solve, _free, solver)
-    return scaled_solve
-
-
-def _phase33_caller(solver, scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray] | None:
-    """A solve that calls PARDISO's solve phase (33) directly on the stored factorization.
-
-    ``PyPardisoSolver.solve`` re-validates the matrix, compares it entry by entry with (or
-    hashes it against) its stored copy and converts the index arrays to 1-based int32 on every
-    call: measured on a 18k-unknown bilayer tangent (2.8M nonzeros) that was ~60 % of a 64 ms
-    solve, which made the ~40 solves of a shift-invert eigen-solve cost more than the
-    factorization.  Here the 1-based indices are built once; the stored copy of the matrix is
-    dropped (it was only there for the check).  Returns ``None`` (use ``solver.solve``) if this
-    pypardiso lacks the private members relied on.
-    """
-    if not all(hasattr(solver, name) for name in ("_mkl_pardiso", "_pt_type", "pt", "iparm",
-                                                   "perm", "msglvl", "set_phase")):
-        return None
-    import ctypes
-
-    size = scaled.shape[0]
-    data = scaled.data
-    ia = scaled.indptr.astype(np.int32) + 1
-    ja = scaled.indices.astype(np.int32) + 1
-    int_p, double_p = ctypes.POINTER(ctypes.c_int32), ctypes.POINTER(ctypes.c_double)
-    solver.factorized_A = sp.csr_matrix((0, 0))
-
-    def call(rhs: np.ndarray) -> np.ndarray:
-        b = np.asfortranarray(rhs, dtype=np.float64)
-        x = np.zeros_like(b)
-        error = ctypes.c_int32(0)
-        solver.set_phase(33)
-        solver._mkl_pardiso(solver.pt.ctypes.data_as(ctypes.POINTER(solver._pt_type[0])),
-                            ctypes.byref(ctypes.c_int32(1)), ctypes.byref(ctypes.c_int32(1)),
-                            ctypes.byref(ctypes.c_int32(solver.mtype)),
-                            ctypes.byref(ctypes.c_int32(33)), ctypes.byref(ctypes.c_int32(size)),
-                            data.ctypes.data_as(double_p), ia.ctypes.data_as(int_p),
-                            ja.ctypes.data_as(int_p), solver.perm.ctypes.data_as(int_p),
-                            ctypes.byref(ctypes.c_int32(1 if b.ndim == 1 else b.shape[1])),
-                            solver.iparm.ctypes.data_as(int_p),
-                            ctypes.byref(ctypes.c_int32(solver.msglvl)),
-                            b.ctypes.data_as(double_p), x.ctypes.data_as(double_p),
-                            ctypes.byref(error))
-        if error.value != 0:
-            raise LinearSolverError(f"PARDISO solve failed (error {error.value})")
-        return np.ascontiguousarray(x).reshape(rhs.shape)
-
-    return call
-
-
 def _free(solver) -> None:
-    """Release the instance's PARDISO memory: phase -1 (everything of this handle; each
-    factorization has its own handle).  Phase 0 frees only L and U and leaked ~50 MB of
-    ordering and symbolic data per factorization on an 18k-unknown plate (RSS grew without
-    bound over a path: 9.6 GB measured)."""
+    """Release a PyPardisoSolver's memory (phase -1)."""
     try:
         solver.free_memory(everything=True)
     except Exception:  # pragma: no cover - best effort at interpreter shutdown
         pass
-
-
-def factorize(matrix, backend: str | None = None) -> Solve:
-    """Factorize a square sparse (or dense) matrix and return ``solve(rhs) -> x``.
-
-    ``rhs`` may be a vector or a 2D array of right-hand sides (columns). The matrix is copied, so
-    later changes to the caller's matrix do not affect the factorization.
-
-    Raises :class:`LinearSolverError` if the matrix is singular (to working precision) or the
-    factorization fails.
-    """
-    start = time.perf_counter()
-    csr = _as_square_csr(matrix)
-    name = solver_name(backend, csr.shape[0])
-    scaled, row_scale, col_scale = _equilibrate(csr)
-    if name == "pardiso":
-        scaled_solve = _factorize_pardiso(scaled)
-    else:
-        if (backend is None and not os.environ.get(ENV_VARIABLE) and not _PARDISO_AVAILABLE
-                and csr.shape[0] >= PARDISO_MIN_SIZE):
-            _warn_fallback_once()
-        scaled_solve = _factorize_scipy(scaled)
-    STATS["factorizations"] += 1
-    STATS["factor_seconds"] += time.perf_counter() - start
-    solve = _wrap(scaled_solve, row_scale, col_scale, name)
-    solve._keep = scaled_solve  # type: ignore[attr-defined]  # tie the factorization's lifetime
-    return solve
-
-
-_DENSE_INERTIA_LIMIT = 3000
-
-
-def inertia(matrix) -> tuple[int, int, int] | None:
-    """(positive, negative, perturbed) eigenvalue counts of a symmetric matrix (Sylvester's law
-    of inertia on an LDL^T factorization), or ``None`` where no symmetric-indefinite
-    factorization is available (no PARDISO and more than ``_DENSE_INERTIA_LIMIT`` unknowns).
-
-    Why: shift-invert Lanczos returns the eigenvalues *nearest* its shift, so a mode whose
-    eigenvalue jumps far below zero between two path steps (a film wrinkling at the element
-    scale: -5e14 beside +6e9 measured on a bilayer strip) can go unseen; the number of negative
-    pivots cannot.  The matrix is scaled symmetrically first (D A D has A's inertia).
-    PARDISO: real symmetric indefinite (mtype -2, Bunch-Kaufman pivoting, weighted matching),
-    iparm(22)/(23) the counts, iparm(14) the pivots it had to perturb (a count near a
-    singular matrix is then uncertain).  Fallback: dense ``scipy.linalg.ldl``.
-    """
-    csr = _as_square_csr(matrix)
-    size = csr.shape[0]
-    magnitude = np.abs(csr)
-    row_max = np.asarray(magnitude.max(axis=1).todense()).ravel()
-    if np.any(row_max == 0):
-        raise LinearSolverError("matrix has an empty row: inertia undefined (singular)")
-    d = sp.diags(1.0 / np.sqrt(row_max))
-    scaled = sp.csr_matrix(d @ csr @ d)
-    if _PARDISO_AVAILABLE:
-        upper = sp.triu(scaled, format="coo")
-        # symmetric PARDISO storage needs every diagonal entry, zeros included
-        rows = np.concatenate([upper.row, np.arange(size)])
-        cols = np.concatenate([upper.col, np.arange(size)])
-        data = np.concatenate([upper.data, np.zeros(size)])
-        upper = sp.csr_matrix((data, (rows, cols)), shape=(size, size))
-        upper.sum_duplicates()
-        upper.sort_indices()
-        solver = _new_pardiso_solver()
-        solver.set_matrix_type(-2)
-        solver.mtype = -2
-        solver.iparm[:] = 0
-        for index, value in ((0, 1), (1, 2), (9, 8), (10, 1), (12, 1), (20, 1), (34, 0)):
-            solver.iparm[index] = value
-        try:
-            solver.factorize(upper)
-            counts = (int(solver.iparm[21]), int(solver.iparm[22]), int(solver.iparm[13]))
-        except Exception as error:  # PyPardisoError
-            raise LinearSolverError(f"PARDISO LDL^T failed: {error}") from error
-        finally:
-            _free(solver)
-        return counts
-    if size > _DENSE_INERTIA_LIMIT:
-        return None
-    import scipy.linalg as la
-
-    _, block_diagonal, _ = la.ldl(scaled.toarray())
-    values = np.linalg.eigvalsh(block_diagonal)
-    tiny = 1e-13 * np.abs(values).max()
-    return (int(np.sum(values > tiny)), int(np.sum(values < -tiny)),
-            int(np.sum(np.abs(values) <= tiny)))
-
-
-def solve(matrix, rhs: np.ndarray, backend: str | None = None) -> np.ndarray:
-    """One-shot convenience: ``factorize(matrix, backend)(rhs)``."""
-    return factorize(matrix, backend)(rhs)

@@ -53,12 +53,19 @@ class NewtonResult:
 
     ``residual_norms[k]`` is ||R|| after k updates (``[0]`` is the initial residual), so
     quadratic convergence shows as the exponent roughly doubling per entry.
+
+    ``inertia``: (positive, negative, perturbed) of the last tangent Newton factorized, read
+    off its LDL^T at no cost (``None`` where that factorization is no LDL^T: SuperLU, or no
+    factorization was needed).  It is the tangent at the last iterate but one (within one
+    Newton update of ``state``), which is where a stability watch wants it: a count that
+    changes between two steps brackets a critical point whichever the exact state.
     """
 
     state: np.ndarray
     iterations: int
     residual_norms: list[float] = field(default_factory=list)
     converged: bool = True
+    inertia: tuple[int, int, int] | None = None
 
 
 def problem_norm(problem) -> Callable[[np.ndarray], float]:
@@ -132,6 +139,7 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
     if reference is None:
         reference = reference_norm(problem, state, load_parameter, residual)
     tolerance = max(atol, rtol * reference)
+    solve = None
 
     def fail(reason: str) -> NewtonResult:
         message = (f"Newton failed at load parameter {load_parameter:.6g}: {reason} "
@@ -139,15 +147,19 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
                    f"tolerance {tolerance:.2e})")
         if raise_on_failure:
             raise ConvergenceError(message, residual_norms, state)
-        return NewtonResult(state, len(residual_norms) - 1, residual_norms, converged=False)
+        return NewtonResult(state, len(residual_norms) - 1, residual_norms, converged=False,
+                            inertia=counts())
+
+    def counts():
+        return getattr(solve, "ldlt_inertia", None)
 
     if not np.isfinite(residual_norms[0]):
         return fail("non-finite initial residual")
     growth = 0
-    solve = None
     for iteration in range(1, max_iterations + 1):
         if residual_norms[-1] <= tolerance:
-            return NewtonResult(state, iteration - 1, residual_norms, converged=True)
+            return NewtonResult(state, iteration - 1, residual_norms, converged=True,
+                                inertia=counts())
         contracting = (len(residual_norms) >= 2
                        and residual_norms[-1] <= reuse_contraction * residual_norms[-2])
         try:
@@ -174,5 +186,6 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
         if growth >= max_growth:
             return fail(f"residual grew {growth} consecutive iterations")
     if residual_norms[-1] <= tolerance:
-        return NewtonResult(state, max_iterations, residual_norms, converged=True)
+        return NewtonResult(state, max_iterations, residual_norms, converged=True,
+                            inertia=counts())
     return fail(f"no convergence in {max_iterations} iterations")

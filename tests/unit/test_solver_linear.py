@@ -118,20 +118,19 @@ def test_preferred_pardiso_without_mkl_falls_back_with_a_warning(monkeypatch):
 
 
 @pytest.mark.skipif(not linear.pardiso_available(), reason="pypardiso not importable")
-def test_direct_pardiso_solve_phase_matches_pypardiso():
-    """The phase-33 shortcut returns what PyPardisoSolver.solve returns, for 1 and k rhs."""
+def test_direct_pardiso_lu_matches_pypardiso():
+    """The ctypes LU route (mtype 11, phases 11/22/33 by hand) returns what pypardiso's own
+    PyPardisoSolver.solve returns, for 1 and k right-hand sides."""
     matrix = saddle_point(80, 10, seed=5)
     scaled, _, _ = linear._equilibrate(linear._as_square_csr(matrix))
     solver = linear._new_pardiso_solver()
     solver.factorize(scaled)
-    reference = [np.asarray(solver.solve(scaled, rhs)) for rhs in
-                 (np.ones(scaled.shape[0]), np.arange(2.0 * scaled.shape[0]).reshape(-1, 2))]
-    direct = linear._phase33_caller(solver, scaled)
-    assert direct is not None
-    np.testing.assert_allclose(direct(np.ones(scaled.shape[0])), reference[0], rtol=1e-13)
-    np.testing.assert_allclose(direct(np.arange(2.0 * scaled.shape[0]).reshape(-1, 2)),
-                               reference[1].reshape(-1, 2), rtol=1e-13)
+    rhs = (np.ones(scaled.shape[0]), np.arange(2.0 * scaled.shape[0]).reshape(-1, 2))
+    reference = [np.asarray(solver.solve(scaled, b)).reshape(b.shape) for b in rhs]
     linear._free(solver)
+    direct = linear._lu_pardiso(scaled)
+    for b, expected in zip(rhs, reference, strict=True):
+        np.testing.assert_allclose(direct(b), expected, rtol=1e-12)
 
 
 def saddle_with_spectrum(n_u: int, n_p: int, negative: int, seed: int = 7) -> sp.csr_matrix:

@@ -1,0 +1,195 @@
+"""The symmetric indefinite LDL^T of lce_cli.solver.linear on real u-p tangents.
+
+Expected values come from independent routes: the general LU (SuperLU / PARDISO mtype 11), a
+dense solve, and the dense eigenvalues (numpy ``eigvalsh``) for every inertia count.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from lce_cli.config import load_case
+from lce_cli.scenes import microvalve
+from lce_cli.solver import linear
+from lce_cli.solver.errors import LinearSolverError
+from lce_cli.solver.newton import newton
+
+PARDISO = pytest.mark.skipif(not linear.pardiso_available(), reason="pypardiso not importable")
+BACKENDS = ["scipy"] + (["pardiso"] if linear.pardiso_available() else [])
+
+
+@pytest.fixture(scope="module")
+def beam():
+    """The 3D microvalve at refinement 1 (1223 unknowns, mixed Q2/P1disc: displacements and
+    element pressures, symmetric indefinite) and its tangent, mass and spectrum at s = 0.5."""
+    case = load_case({"scene": "microvalve", "mesh": {"refinement": 1}})
+    problem = microvalve.build(case).problem
+    state = problem.initial_state()
+    tangent = sp.csr_matrix(problem.tangent(state, 0.5))
+    eigenvalues = np.linalg.eigvalsh(tangent.toarray())
+    return problem, state, tangent, eigenvalues
+
+
+def test_the_model_tangent_is_a_symmetric_saddle_point(beam):
+    problem, _, tangent, eigenvalues = beam
+    assert abs(tangent - tangent.T).max() <= 1e-12 * abs(tangent).max()
+    n_p = problem.assembler.n_p
+    # the pressures' negative directions, plus the coarse beam's buckled ones at s = 0.5
+    assert n_p > 0 and np.sum(eigenvalues < 0) >= n_p
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_ldlt_and_lu_give_the_same_solution(beam, backend):
+    _, _, tangent, _ = beam
+    rhs = np.random.default_rng(3).standard_normal((tangent.shape[0], 2))
+    ldlt = linear.factorize(tangent, backend=backend)
+    lu = linear.factorize(tangent, backend=backend, symmetric=False)
+    assert ldlt.symmetric and not lu.symmetric
+    expected = np.linalg.solve(tangent.toarray(), rhs)
+    scale = np.linalg.norm(expected)
+    for solve in (ldlt, lu):
+        assert np.linalg.norm(solve(rhs) - expected) <= 1e-9 * scale
+    assert np.linalg.norm(ldlt(rhs) - lu(rhs)) <= 1e-9 * scale
+    assert np.linalg.norm(ldlt(rhs[:, 1]) - lu(rhs[:, 1])) <= 1e-9 * scale
+
+
+def _shifts(eigenvalues: np.ndarray, picks) -> list[tuple[float, int]]:
+    """Shifts midway between consecutive eigenvalues, each with its exact negative count."""
+    return [(0.5 * (eigenvalues[k - 1] + eigenvalues[k]), k) for k in picks]
+
+
+@pytest.mark.parametrize("pardiso", [False] + ([True] if linear.pardiso_available() else []))
+def test_inertia_counts_are_exact_against_eigvalsh(beam, monkeypatch, pardiso):
+    """inertia(K - sigma I) for shifts between the pressures' negative eigenvalues and into the
+    displacement spectrum: the counts equal the number of eigenvalues below sigma."""
+    problem, _, tangent, eigenvalues = beam
+    monkeypatch.setattr(linear, "_PARDISO_AVAILABLE", pardiso)
+    n_p, size = problem.assembler.n_p, tangent.shape[0]
+    identity = sp.identity(size, format="csr")
+    for sigma, below in _shifts(eigenvalues, (n_p // 2, n_p, n_p + 1, n_p + 7)):
+        positive, negative, perturbed = linear.inertia(tangent - sigma * identity)
+        assert (positive, negative, perturbed) == (size - below, below, 0), sigma
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_the_factorization_carries_the_same_inertia(beam, backend):
+    problem, _, tangent, eigenvalues = beam
+    sigma, below = _shifts(eigenvalues, (problem.assembler.n_p + 3,))[0]
+    shifted = tangent - sigma * sp.identity(tangent.shape[0], format="csr")
+    solve = linear.factorize(shifted, backend=backend)
+    assert solve.inertia == (tangent.shape[0] - below, below, 0)
+    # free only where the factorization is an LDL^T; SuperLU's comes from a dense LDL^T
+    assert solve.ldlt_inertia == (solve.inertia if backend == "pardiso" else None)
+    assert linear.factorize(shifted, backend=backend, symmetric=False).inertia is None
+
+
+@PARDISO
+def test_a_reused_analysis_gives_the_fresh_answers(beam):
+    """Phase 22 under the analysis of another matrix with the same pattern: the same solution
+    (to round-off) and the same inertia as a factorization with its own analysis."""
+    problem, state, tangent, _ = beam
+    other = problem.tangent(state, 0.9)
+    rhs = np.random.default_rng(4).standard_normal(tangent.shape[0])
+    linear.clear_cache()
+    fresh = linear.factorize(tangent, backend="pardiso")
+    expected, counts = fresh(rhs), fresh.inertia
+    del fresh
+    linear.clear_cache()
+    linear.factorize(other, backend="pardiso")  # the pattern is analysed with other values
+    before = dict(linear.STATS)
+    reused = linear.factorize(tangent, backend="pardiso")
+    assert linear.STATS["analyses"] == before["analyses"]
+    assert linear.STATS["analysis_reuses"] == before["analysis_reuses"] + 1
+    assert reused.inertia == counts
+    np.testing.assert_allclose(reused(rhs), expected, rtol=0, atol=1e-10 * np.abs(expected).max())
+    assert linear.inertia(tangent) == counts
+    assert linear.STATS["analyses"] == before["analyses"]
+
+
+@PARDISO
+def test_many_live_factorizations_of_one_pattern_stay_distinct(beam):
+    """More live factorizations of one pattern than a handle has factor slots: each keeps its
+    own factor (the old and new Newton tangents, a bordered solve beside an eigen-solve)."""
+    _, _, tangent, _ = beam
+    rhs = np.ones(tangent.shape[0])
+    base = linear.factorize(tangent, backend="pardiso")(rhs)
+    factors = [(k, linear.factorize(k * tangent, backend="pardiso"))
+               for k in range(1, linear._MAX_FACTORS + 3)]
+    for k, solve in factors:
+        np.testing.assert_allclose(k * solve(rhs), base, rtol=1e-10, atol=1e-14)
+
+
+@PARDISO
+def test_without_matching_the_pressure_pivots_are_perturbed():
+    """Why weighted matching and scaling are on: PARDISO's mtype -2 without them perturbs zero
+    pressure pivots of the default 3D microvalve's tangent (8431 unknowns: 96 of them, and the
+    negative count is then wrong), with them it perturbs none."""
+    case = load_case({"scene": "microvalve", "mesh": {"refinement": 2}})
+    problem = microvalve.build(case).problem
+    tangent = problem.tangent(problem.initial_state(), 0.5)
+    csr = linear._as_square_csr(tangent)
+    pattern, _, data = linear._symmetric_parts(csr)
+    upper = pattern.upper_data(data)
+    counts = {}
+    for matching in (0, 1):
+        handle = linear._Pardiso(-2, pattern.size, pattern.upper_ia, pattern.upper_ja, 1)
+        handle.iparm[10] = handle.iparm[12] = matching
+        handle.analyse(upper)
+        counts[matching] = handle.factor(upper)[1][2]
+    assert counts[0] > 0 and counts[1] == 0
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
+def test_a_singular_saddle_point_is_refused_and_its_inertia_flagged(backend):
+    """[[K, B^T], [B, 0]] with two equal rows of B: singular.  factorize raises on both
+    backends (PARDISO: perturbed pivots, judged by SuperLU); inertia reports perturbed > 0."""
+    rng = np.random.default_rng(8)
+    a = rng.standard_normal((30, 30))
+    B = rng.standard_normal((6, 30)) * 1e-3
+    B[5] = B[4]
+    matrix = sp.csr_matrix(np.block([[a @ a.T + 30 * np.eye(30), B.T],
+                                     [B, np.zeros((6, 6))]]))
+    with pytest.raises(LinearSolverError):
+        linear.factorize(matrix, backend=backend)
+    positive, negative, perturbed = linear.inertia(matrix)
+    assert perturbed >= 1 and positive + negative == 36
+    assert 5 <= negative <= 6  # five independent constraints, the sixth pivot's sign unknown
+
+
+@PARDISO
+def test_a_perturbed_pivot_under_a_reused_analysis_earns_a_fresh_analysis():
+    """Same pattern, first regular then singular values: the singular one is re-analysed on its
+    own values before it is judged (and still refused)."""
+    rng = np.random.default_rng(9)
+    a = rng.standard_normal((30, 30))
+    B = rng.standard_normal((6, 30)) * 1e-3
+    regular = np.block([[a @ a.T + 30 * np.eye(30), B.T], [B, np.zeros((6, 6))]])
+    singular = regular.copy()
+    singular[35, :30] = singular[34, :30]
+    singular[:30, 35] = singular[:30, 34]
+    linear.clear_cache()
+    linear.factorize(sp.csr_matrix(regular), backend="pardiso")
+    before = linear.STATS["analyses"]
+    with pytest.raises(LinearSolverError):
+        linear.factorize(sp.csr_matrix(singular), backend="pardiso")
+    assert linear.STATS["analyses"] == before + 1
+
+
+def test_an_unsymmetric_matrix_takes_the_lu_route():
+    matrix = sp.csr_matrix(np.array([[4.0, 1.0, 0.0], [0.5, 3.0, 1.0], [0.0, 2.0, 5.0]]))
+    solve = linear.factorize(matrix)
+    assert not solve.symmetric and solve.inertia is None
+    np.testing.assert_allclose(matrix @ solve(np.ones(3)), np.ones(3), rtol=1e-12)
+
+
+def test_newton_reports_the_inertia_of_its_last_factorization(beam):
+    problem, state, _, _ = beam
+    result = newton(problem, state, 0.5, rtol=1e-10)
+    assert result.converged
+    if linear.solver_name(size=problem.size) == "pardiso":
+        expected = linear.inertia(problem.tangent(result.state, 0.5))
+        assert result.inertia == expected
+    else:
+        assert result.inertia is None
