@@ -6,7 +6,6 @@ import click
 
 from lce_cli.cli.errors import UserError
 from lce_cli.cli.options import set_option
-from lce_cli.config import CaseError, load_case
 
 
 @click.command("check", short_help="Validate a case without running it.")
@@ -14,6 +13,8 @@ from lce_cli.config import CaseError, load_case
 @set_option
 def check_command(case_path: str, overrides: tuple[str, ...]) -> None:
     """Validate CASE (units, ranges, keys) and exit 0 if it can be run, 2 if not."""
+    from lce_cli.config import CaseError, load_case  # lazily: `lce --version` stays light
+
     try:
         case = load_case(case_path, list(overrides))
     except CaseError as error:

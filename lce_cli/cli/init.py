@@ -5,7 +5,6 @@ from __future__ import annotations
 import click
 
 from lce_cli.cli.errors import UserError
-from lce_cli.config import CaseError, case_template
 
 
 @click.command("init", short_help="Print an annotated case for a scene.")
@@ -15,6 +14,8 @@ def init_command(scene: str) -> None:
 
     Redirect it to a file and edit: lce init microvalve > valve.yaml
     """
+    from lce_cli.config import CaseError, case_template  # lazily: `lce --version` stays light
+
     try:
         click.echo(case_template(scene), nl=False)
     except CaseError as error:

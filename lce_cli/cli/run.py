@@ -11,9 +11,16 @@ import click
 
 from lce_cli.cli.errors import Interrupted, NumericalFailure, UserError, solver_error_class
 from lce_cli.cli.options import set_option
-from lce_cli.config import CaseError, load_case
 
 DIMENSIONLESS_UNITS = {"1", "-", "dimensionless"}
+UNTIL_STAGES = ("critical",)
+
+
+def until_overrides(overrides: tuple[str, ...], until: str | None) -> list[str]:
+    """The ``--set`` overrides plus the one ``--until`` stands for (last, so it wins):
+    ``--until critical`` is ``--set analysis.stop_after=critical``."""
+    extra = [f"analysis.stop_after={until}"] if until else []
+    return list(overrides) + extra
 
 
 def default_out_dir(case_path: str) -> Path:
@@ -69,8 +76,12 @@ def print_warning(message: str) -> None:
 @click.option("--quiet", is_flag=True, help="No progress output, only the final table.")
 @click.option("--resume", is_flag=True,
               help="Continue an interrupted or killed run in OUT from its last checkpoint.")
+@click.option("--until", "until", type=click.Choice(UNTIL_STAGES), default=None,
+              help="Stop after this stage: 'critical' writes the summary once T_critical "
+                   "(every symmetry class) and its error estimate are known "
+                   "(sets analysis.stop_after).")
 def run_command(case_path: str, out: str | None, overrides: tuple[str, ...], quiet: bool,
-                resume: bool) -> None:
+                resume: bool, until: str | None) -> None:
     """Run CASE: equilibrium path, stability, results in OUT (summary.json, results.h5, plots).
 
     The run owns OUT: a second run into the same folder is refused while this one writes,
@@ -78,7 +89,9 @@ def run_command(case_path: str, out: str | None, overrides: tuple[str, ...], qui
     Ctrl-C or SIGTERM finishes the current step, writes summary.json with status
     "interrupted" and exits 130 / 143; --resume continues from there.
     """
-    override_list = list(overrides)
+    from lce_cli.config import CaseError, load_case  # lazily: `lce --version` stays light
+
+    override_list = until_overrides(overrides, until)
     # Validate before importing the numerical stack, so a typo costs milliseconds, not a solve.
     try:
         load_case(case_path, override_list)

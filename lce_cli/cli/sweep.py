@@ -8,7 +8,6 @@ import click
 
 from lce_cli.cli.errors import NUMERICAL_FAILURE, Interrupted, UserError
 from lce_cli.cli.options import set_option
-from lce_cli.config import CaseError
 
 
 class PointsFailed(UserError):
@@ -60,6 +59,7 @@ def sweep_command(case_path: str, keys: tuple[str, ...], value_lists: tuple[str,
     if len(keys) != len(value_lists):
         raise UserError(f"--param and --values come in pairs: got {len(keys)} --param and "
                         f"{len(value_lists)} --values")
+    from lce_cli.config import CaseError  # lazily: `lce --version` stays light
     from lce_cli.sweep import SweepError, run_sweep, split_values
 
     params = [(key, split_values(values)) for key, values in zip(keys, value_lists, strict=True)]

@@ -275,6 +275,10 @@ class Analysis(Section):
         "auto", description="sparse direct solver: auto (by size), pardiso (MKL; SuperLU with "
         "a warning where MKL is missing) or scipy (SuperLU); $LCE_LINEAR_SOLVER overrides"
     )
+    stop_after: Literal["none", "critical"] = Field(
+        "none", description="none: the whole analysis; critical: stop once T_critical (all "
+        "symmetry classes) and its error estimate are known (lce run --until critical)"
+    )
     imperfection: float = Field(
         2.5e-3, ge=0, description="imperfection amplitude A0 / scene thickness (0 = perfect)"
     )
