@@ -72,6 +72,7 @@ from lce_cli.scenes.base import (
     shear_modulus,
     thermal_load,
 )
+from lce_cli.solver.errors import StepTooSmallError
 
 # observed convergence order of T_critical on graded 3D meshes (2.31 measured by `make study`;
 # 0.89 on uniform meshes, see docs/microvalve_study.md): turns a two-mesh difference into an
@@ -688,8 +689,17 @@ def contact_path(case, post: PostBuckling, sides, recorder, scene: Scene, free: 
                                               if k not in ("switch", "walls")}})
 
     recorder.enter("path with the wall")
-    track["switch"] = post.follow(case, problem, callback, events,
-                                  resume=_resume_of(point))
+    try:
+        track["switch"] = post.follow(case, problem, callback, events,
+                                      resume=_resume_of(point))
+    except StepTooSmallError as error:
+        reached = load.temperature_at(track.get("s", 0.0))
+        raise StepTooSmallError(
+            f"the path with the wall could not go past T = {reached:.3f} degC: load control"
+            " and pseudo-arclength both stalled there (Newton cannot settle the contact set;"
+            " try another contact.penalty or mesh.refinement, or contact.enabled=false to"
+            f" follow the free beam) [{error}]", load_parameter=error.load_parameter,
+            step_size=error.step_size) from error
     secondary = watch.first_secondary()
     track["T_secondary"], track["secondary_mode"] = math.nan, None
     if secondary is not None:

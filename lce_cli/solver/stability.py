@@ -300,15 +300,18 @@ def locate_critical(problem, path_points: Sequence[tuple[float, np.ndarray]], *,
 
     ``path_points = [(s_a, state_a), (s_b, state_b)]`` are converged states with mu of opposite
     signs (``eigenvalues`` can pass the known mu_a, mu_b to save two eigensolves). Illinois
-    (modified regula falsi) on mu(s): each evaluation is a Newton solve at s, started from the
-    linear interpolation of the bracketing states (i.e. from the nearer one plus the secant
-    correction), followed by one eigensolve. It keeps a bracket, so it cannot leave the interval,
-    and converges superlinearly (mu is smooth in s). Stops when the bracket is narrower than
-    ``load_tolerance`` (or mu vanishes); returns the evaluated point with the smaller |mu|.
+    steps on mu(s) (:func:`lce_cli.solver.roots.locate_crossing`, the package's one
+    sign-change routine): each evaluation is a Newton solve at s from the linear interpolation
+    of the bracketing states, then one eigensolve. It keeps a bracket, so it cannot leave the
+    interval, and converges superlinearly (mu is smooth in s). Stops when the bracket is
+    narrower than ``load_tolerance`` (or mu vanishes); returns the evaluated point with the
+    smallest |mu|.
 
     Assumes the load parameter is monotone on the path segment (true on a fundamental path
     before a bifurcation; near a limit point use the arclength path's points and a finer step).
     """
+    from .roots import locate_crossing
+
     if len(path_points) != 2:
         raise ValueError("path_points must be two (load_parameter, state) pairs")
     mass = stability_mass(problem) if mass is None else mass
@@ -316,60 +319,40 @@ def locate_critical(problem, path_points: Sequence[tuple[float, np.ndarray]], *,
     (load_a, state_a), (load_b, state_b) = path_points
     load_a, load_b = float(load_a), float(load_b)
     state_a, state_b = np.asarray(state_a, float), np.asarray(state_b, float)
-    solves = eigensolves = 0
+    counts = {"solves": 0, "eigensolves": 0}
+    history: list[tuple[float, float]] = []
+
+    def eigen(state, load):
+        counts["eigensolves"] += 1
+        return _stability_at(problem, state, load, mass, 1, shift)
+
     if eigenvalues is None:
-        mu_a, mode_a = _stability_at(problem, state_a, load_a, mass, 1, shift)
-        mu_b, mode_b = _stability_at(problem, state_b, load_b, mass, 1, shift)
-        eigensolves += 2
+        mu_a, mode_a = eigen(state_a, load_a)
+        mu_b, mode_b = eigen(state_b, load_b)
     else:
-        mu_a, mu_b = map(float, eigenvalues)
-        mode_a = mode_b = None
+        (mu_a, mu_b), mode_a, mode_b = map(float, eigenvalues), None, None
     if mu_a * mu_b > 0:
         raise SolverError(f"locate_critical: no sign change of the lowest eigenvalue between "
                           f"s={load_a:g} (mu={mu_a:.3e}) and s={load_b:g} (mu={mu_b:.3e})")
-    history = [(load_a, mu_a), (load_b, mu_b)]
-    side = 0  # Illinois: which end was retained last (-1 a, +1 b)
-    best = None
-    for _ in range(max_evaluations):
-        if abs(load_b - load_a) <= load_tolerance or mu_a == 0 or mu_b == 0:
-            break
-        trial = load_b - mu_b * (load_b - load_a) / (mu_b - mu_a)
-        # keep the trial strictly inside (guards against round-off at the ends)
-        low, high = min(load_a, load_b), max(load_a, load_b)
-        margin = 1e-3 * (high - low)
-        trial = min(max(trial, low + margin), high - margin) if high - low > 2 * margin else trial
-        fraction = (trial - load_a) / (load_b - load_a)
-        guess = state_a + fraction * (state_b - state_a)
-        state = newton(problem, guess, trial, **options).state
-        solves += 1
-        mu, mode = _stability_at(problem, state, trial, mass, 1, shift)
-        eigensolves += 1
-        history.append((trial, mu))
-        if best is None or abs(mu) < abs(best[1]):
-            best = (trial, mu, state, mode)
-        if mu * mu_b < 0:  # root between trial and b: trial replaces a
-            load_a, state_a, mu_a, mode_a = load_b, state_b, mu_b, mode_b
-            load_b, state_b, mu_b, mode_b = trial, state, mu, mode
-            side = 0
-        else:  # root between a and trial: trial replaces b, a retained
-            load_b, state_b, mu_b, mode_b = trial, state, mu, mode
-            if side == -1:
-                mu_a *= 0.5  # Illinois: halve the retained end's value
-            side = -1
-    # the end with the smaller |mu| (its distance to the root is below the bracket width)
-    candidates = [(load_a, mu_a, state_a, mode_a), (load_b, mu_b, state_b, mode_b)]
-    if best is not None:
-        candidates.append(best)
-    # mu_a may carry an Illinois factor: recompute |mu| honestly from the history
-    true_mu = dict(history)
-    load, _, state, mode = min(candidates, key=lambda c: abs(true_mu.get(c[0], c[1])))
-    mu = true_mu.get(load, _)
+    history += [(load_a, mu_a), (load_b, mu_b)]
+
+    def evaluate(load, _start):
+        fraction = (load - load_a) / (load_b - load_a)
+        state = newton(problem, state_a + fraction * (state_b - state_a), load, **options).state
+        counts["solves"] += 1
+        mu, mode = eigen(state, load)
+        history.append((load, mu))
+        return mu, (state, mode)
+
+    load, mu, (state, mode) = locate_crossing(
+        evaluate, (load_a, mu_a, (state_a, mode_a)), (load_b, mu_b, (state_b, mode_b)),
+        load_tolerance, max_evaluations)
     if mode is None:
-        mu, mode = _stability_at(problem, state, load, mass, 1, shift)
-        eigensolves += 1
+        mu, mode = eigen(state, load)
+    loads = [h[0] for h in history]
     return CriticalPoint(load_parameter=load, state=state, mode=mode, eigenvalue=mu,
-                         solves=solves, eigensolves=eigensolves,
-                         bracket=(min(load_a, load_b), max(load_a, load_b)), history=history)
+                         solves=counts["solves"], eigensolves=counts["eigensolves"],
+                         bracket=(min(loads), max(loads)), history=history)
 
 
 class StabilityMonitor:
