@@ -88,12 +88,73 @@ def _figure(**kwargs: Any) -> Any:
 
 
 def _save(figure: Any, target: Path) -> Path:
+    """Save at ``DPI`` (every figure goes through here): a figure of a partial run (marked by
+    :func:`footer`) first gets its red :func:`partial_mark` line under the title."""
+    mark = getattr(figure, PARTIAL_ATTRIBUTE, None)
+    if mark:
+        _stamp(figure, mark)
     figure.savefig(target, dpi=DPI)
     figure.clear()  # release the artists now; the Figure is not in any global registry
     return target
 
 
 FOOTER_GID = "lce-footer"
+PARTIAL_GID = "lce-partial-run"
+PARTIAL_ATTRIBUTE = "_lce_partial_mark"
+COMPLETE_STATUSES = ("ok", "warning")  # a run that reached its end (summary.json status)
+MARK_HEIGHT = 0.3  # inches added to a partial run's figure for its mark
+
+
+def partial_mark(results: Results | None) -> str | None:
+    """The line a figure of a partial run carries (summary.json status failed, interrupted
+    or running, e.g. after kill -9), or None for a finished run (or no summary to judge by):
+    ``partial run: status interrupted, reached T = 61.25 °C of 80 °C``."""
+    summary = (results.summary if results is not None else None) or {}
+    status = summary.get("status") if isinstance(summary, Mapping) else None
+    if status is None or status in COMPLETE_STATUSES:
+        return None
+    reached = (summary.get("reached") or {}).get("temperature")
+    if not isinstance(reached, (int, float)) or not math.isfinite(reached):
+        temperature = np.asarray(results.path.get("temperature", []), dtype=float)
+        temperature = temperature[np.isfinite(temperature)]
+        reached = float(temperature[-1]) if temperature.size else None
+    final = ((results.case or {}).get("temperature") or {}).get("final")
+    where = "no converged step" if reached is None else f"reached T = {reached:.4g} °C"
+    if reached is not None and isinstance(final, (int, float)):
+        where += f" of {final:.4g} °C"
+    return f"partial run: status {status}, {where} (results so far)"
+
+
+def _stamp(figure: Any, mark: str) -> None:
+    """Add ``mark`` in red on a band of ``MARK_HEIGHT`` inserted under the figure's title
+    (at the top when it has no suptitle): the layout is done first, then frozen, and every
+    artist below the band keeps its size (the figure grows by the band)."""
+    figure.canvas.draw()  # run the layout engine (constrained) once, then keep its result
+    if figure.get_layout_engine() is not None:
+        figure.set_layout_engine("none")
+    height = float(figure.get_figheight())
+    grown = height + MARK_HEIGHT
+    title = figure._suptitle if figure.get_suptitle() else None
+    renderer = figure.canvas.get_renderer()
+    cut = 1.0  # figure fraction above which artists keep their distance from the top
+    if title is not None:
+        cut = title.get_window_extent(renderer).y0 / figure.bbox.height
+
+    def moved(y: float) -> float:
+        return (1.0 - (1.0 - y) * height / grown if y >= cut
+                else y * height / grown)
+
+    for ax in figure.get_axes():
+        box = ax.get_position()
+        ax.set_position([box.x0, moved(box.y0), box.width,
+                         moved(box.y1) - moved(box.y0)], which="both")
+    for text in [*figure.texts, *([title] if title is not None else [])]:
+        x, y = text.get_position()
+        text.set_position((x, moved(y)))
+    figure.set_figheight(grown)
+    band_top = 1.0 - (1.0 - cut) * height / grown
+    figure.text(0.5, band_top - 0.5 * MARK_HEIGHT / grown, mark, ha="center", va="center",
+                color="tab:red", fontsize=9, fontweight="bold", gid=PARTIAL_GID)
 
 
 def case_label(results: Results | None = None, summary: Mapping[str, Any] | None = None) -> str:
@@ -123,7 +184,8 @@ def case_name(results: Results | None = None, summary: Mapping[str, Any] | None 
 
 def footer(figure: Any, results: Results | None = None, *, text: str | None = None) -> Any:
     """The case (file and --set overrides) that made the figure and the lce version, at the
-    bottom left: a PNG found later says where it came from."""
+    bottom left: a PNG found later says where it came from.  A figure of a partial run
+    (:func:`partial_mark`) is marked for :func:`_save` to draw its red line."""
     from matplotlib.layout_engine import ConstrainedLayoutEngine
 
     from lce_cli import __version__
@@ -133,6 +195,9 @@ def footer(figure: Any, results: Results | None = None, *, text: str | None = No
     if isinstance(engine, ConstrainedLayoutEngine):  # keep the axes clear of the footer
         engine.set(rect=(0.0, footer_fraction(figure), 1.0, 1.0 - footer_fraction(figure)))
     version = (results.summary or {}).get("version") if results is not None else None
+    mark = partial_mark(results)
+    if mark:  # drawn by _save, once the layout is done
+        setattr(figure, PARTIAL_ATTRIBUTE, mark)
     # one line at the bottom left: figure legends sit at the bottom right or centre
     return figure.text(0.005, 0.003, f"{text} · lce {version or __version__}", ha="left",
                        va="bottom", fontsize=6.5, color="0.4", gid=FOOTER_GID, wrap=True)
