@@ -50,6 +50,8 @@ class Recorder:
         self.guard: InterruptGuard | None = None  # run_case's signal handling
         self.resuming = bool(getattr(writer, "resumed", False))
         self._resume_points = writer.checkpoints() if self.resuming else {}
+        if self.resuming:  # the path the interrupted run had recorded counts for this one
+            self.reached = writer.largest_recorded("load_parameter")
         # stages run_case adds after the scene's own, as shares of the whole bar
         self._tail = tuple((str(name), float(share)) for name, share in tail)
         self._stages: list[tuple[str, float, float]] = []  # (name, start, width) in [0, 1]

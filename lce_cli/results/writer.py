@@ -284,6 +284,14 @@ class ResultsWriter:
         self._n_steps = index + 1
         self._file.flush()
 
+    def largest_recorded(self, name: str) -> float | None:
+        """The largest finite value of ``path/<name>`` written so far (None if none)."""
+        if name not in self._path or self._path[name].shape[0] == 0:
+            return None
+        values = np.asarray(self._path[name][: self._n_steps], dtype=float)
+        values = values[np.isfinite(values)]
+        return float(values.max()) if values.size else None
+
     def replace_mesh(self, points: np.ndarray, cells: np.ndarray, cell_type: str) -> None:
         """Replace ``mesh/`` before any step or mode is written: a scene whose output model is
         chosen by its own analysis (the microvalve's post-buckling model depends on which

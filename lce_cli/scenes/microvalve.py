@@ -594,7 +594,9 @@ def free_path(case, post: PostBuckling, sides, recorder, scene: Scene) -> dict:
         s0, x0 = point["load_parameter"], point["state"]
         touch["last"] = (s0, x0, clearance_of(walls, free, free.full_state(x0, s0), s0))
     if saved.get("done"):
-        return {"curve": curve, "T_first_contact": touch["T"]}
+        return {"curve": curve, "T_first_contact": touch["T"], "before_contact": []}
+    # the path with the wall is this path until the beam touches: its steps are kept for it
+    before_contact: list[tuple] = []
 
     def clearance(full, s):
         return clearance_of(walls, free, full, s)
@@ -608,6 +610,8 @@ def free_path(case, post: PostBuckling, sides, recorder, scene: Scene) -> dict:
             touch["T"] = _refine_contact(free, clearance, touch["last"], here, load, newton,
                                          newton_options(case))
         touch["last"] = here
+        if here[2] > 0 and len(before_contact) == step - (point["step"] + 1 if point else 0):
+            before_contact.append((step, s, here[1], dict(info)))
         recorder.checkpoint("free_path", step, s, state, info.get("next_step", 0.0), {
             "phase": info["phase"], "switch": info["switch"], "curve": curve,
             "T_first_contact": touch["T"]})
@@ -620,7 +624,8 @@ def free_path(case, post: PostBuckling, sides, recorder, scene: Scene) -> dict:
     recorder.checkpoint("free_path", len(curve), last[0], last[1], 0.0, {
         "done": True, "phase": "buckled", "switch": None, "curve": curve,
         "T_first_contact": touch["T"]})
-    return {"curve": curve, "T_first_contact": touch["T"]}
+    return {"curve": curve, "T_first_contact": touch["T"],
+            "before_contact": before_contact if point is None else []}
 
 
 def clearance_of(walls, problem: FEProblem, full: np.ndarray, s: float) -> float:
@@ -689,9 +694,11 @@ def contact_path(case, post: PostBuckling, sides, recorder, scene: Scene, free: 
                                               if k not in ("switch", "walls")}})
 
     recorder.enter("path with the wall")
+    resume = _resume_of(point)
+    if resume is None and free and free["before_contact"]:
+        resume = _replay(problem, free["before_contact"], callback, 10 * case.analysis.rtol)
     try:
-        track["switch"] = post.follow(case, problem, callback, events,
-                                      resume=_resume_of(point))
+        track["switch"] = post.follow(case, problem, callback, events, resume=resume)
     except StepTooSmallError as error:
         reached = load.temperature_at(track.get("s", 0.0))
         raise StepTooSmallError(
@@ -711,6 +718,22 @@ def contact_path(case, post: PostBuckling, sides, recorder, scene: Scene, free: 
                    " is the unstable continuation")
     track["most_unstable"], track["walls"] = watch.most_unstable, walls
     return track
+
+
+def _replay(problem: FEProblem, steps: list[tuple], callback, rtol: float) -> dict | None:
+    """Record the wall-free path's steps before first contact as the path with the wall's (the
+    walls exert nothing there, so they are its equilibria: checked on the last one's residual)
+    and return the point to go on from; None if the check fails (then solve afresh)."""
+    from lce_cli.solver.newton import problem_norm, reference_norm
+
+    step, s, state, info = steps[-1]
+    residual = problem.residual(state, s)
+    if problem_norm(problem)(residual) > rtol * reference_norm(problem, state, s, residual):
+        return None
+    for step, s, state, info in steps:
+        callback(step, s, state, info)
+    return {"state": state, "s": s, "next_step": info.get("next_step") or None,
+            "phase": info["phase"], "switch": info["switch"], "count": step}
 
 
 def path_values(case, problem: FEProblem, walls, post: PostBuckling, full: np.ndarray,
