@@ -150,3 +150,18 @@ def test_valves_reach_the_final_temperature_on_the_buckled_branch(
     assert math.isfinite(q["T_critical"]) and q["T_first_contact"] is not None
     assert abs(q["max_deflection"]) > 0.5 * results.case["contact"]["gap"]
     _ok_or_secondary(summary)  # the only acceptable warning: a secondary instability
+
+
+def test_cooling_ramp_never_buckles(tmp_path):
+    """Cooling lengthens the across-director stretch's inverse: the clamps pull, no buckling."""
+    summary, _ = _run(tmp_path, "cool", "temperature.final=40", "model=plane_stress")
+    assert summary["status"] == "ok" and summary["quantities"]["T_critical"] is None
+    assert summary["quantities"]["T_final"] == pytest.approx(40.0)
+
+
+def test_too_soft_a_penalty_is_a_warning(tmp_path):
+    """contact.penalty = 1 Pa/m lets the beam sink through the wall: the run must say so."""
+    summary, _ = _run(tmp_path, "soft", "contact.penalty=1", "model=plane_stress")
+    assert summary["status"] == "warning"
+    assert summary["checks"]["penetration"]["ok"] is False
+    assert summary["checks"]["penetration"]["value"] > 1.0  # deeper than the gap itself
