@@ -18,10 +18,12 @@ import click
 from lce_cli import __version__
 from lce_cli.cli.check import check_command
 from lce_cli.cli.errors import USER_ERROR
+from lce_cli.cli.fit import fit_command
 from lce_cli.cli.init import init_command
 from lce_cli.cli.plot import plot_command
 from lce_cli.cli.run import run_command
 from lce_cli.cli.sweep import sweep_command
+from lce_cli.cli.target import target_command
 
 LOG_LEVELS = ("debug", "info", "warning", "error")
 
@@ -76,6 +78,8 @@ lce.add_command(check_command)
 lce.add_command(run_command)
 lce.add_command(plot_command)
 lce.add_command(sweep_command)
+lce.add_command(fit_command)
+lce.add_command(target_command)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
