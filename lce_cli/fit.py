@@ -322,7 +322,7 @@ def _closed_form_modulus(wavelength: float, case: Any, route: str) -> float:
 def fit_film(case: str | Path | dict, wavelength: str | float, *,
              uncertainty: str | float | None = None, out: str | Path | None = None,
              overrides: Sequence[str] | None = None, configuration: str = "reference",
-             rtol: float = 5e-4, max_iterations: int = 8, step: float = 0.1,
+             rtol: float = 1e-4, max_iterations: int = 8, step: float = 0.1,
              plot: bool = True, quiet: bool = True, route: str = "bonded") -> FitResult:
     """film.E from a measured wrinkle wavelength, by inverting the FE wrinkling cell.
 

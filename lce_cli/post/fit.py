@@ -13,11 +13,11 @@ from typing import Any
 
 import numpy as np
 
-from lce_cli.post.plots import _UNIT_LABELS, _figure, _save, footer
+from lce_cli.post import plots
 
 
 def _unit(unit: str | None) -> str:
-    return _UNIT_LABELS.get(str(unit or ""), str(unit or ""))
+    return plots._UNIT_LABELS.get(str(unit or ""), str(unit or ""))
 
 
 def _command_label(record: dict[str, Any]) -> str:
@@ -41,7 +41,7 @@ def curve_figure(result: Any, out: Path, across: bool = False) -> Path:
                                      np.linspace(max(low, p["T_NI"] - 3), min(high, p["T_NI"]),
                                                  200)]))
     curve, band_low, band_high = curve_band(result, grid, across)
-    figure = _figure(figsize=(6.4, 4.6), layout="constrained")
+    figure = plots._figure(figsize=(6.4, 4.6), layout="constrained")
     axes = figure.add_subplot()
     axes.fill_between(grid, band_low, band_high, color="C0", alpha=0.25, lw=0,
                       label="95 % confidence band")
@@ -63,8 +63,8 @@ def curve_figure(result: Any, out: Path, across: bool = False) -> Path:
                    f"{low:.4g}–{high:.4g} °C (rms residual {rms:.2g})", fontsize=10)
     axes.legend(fontsize=7.5, loc="lower right" if across else "lower left")
     axes.grid(alpha=0.3)
-    footer(figure, None, text=_command_label(record))
-    return _save(figure, out / "fit_curve.png")
+    plots.footer(figure, None, text=_command_label(record))
+    return plots._save(figure, out / "fit_curve.png")
 
 
 def film_figure(result: Any, out: Path) -> Path:
@@ -78,7 +78,7 @@ def film_figure(result: Any, out: Path) -> Path:
     target = measured["wavelength_reference"]
     u95 = 1.959963984540054 * measured["uncertainty"] * target / measured["wavelength"]
     value, (low, high) = result.value("film.E"), result.interval("film.E")
-    figure = _figure(figsize=(6.4, 4.6), layout="constrained")
+    figure = plots._figure(figsize=(6.4, 4.6), layout="constrained")
     axes = figure.add_subplot()
     order = np.argsort(E)
     axes.plot(E[order] / 1e9, lam[order] * 1e6, "o-", color="C0", ms=4,
@@ -100,8 +100,8 @@ def film_figure(result: Any, out: Path) -> Path:
                    fontsize=10)
     axes.legend(fontsize=7)
     axes.grid(alpha=0.3)
-    footer(figure, None, text=_command_label(record))
-    return _save(figure, out / "fit_film.png")
+    plots.footer(figure, None, text=_command_label(record))
+    return plots._save(figure, out / "fit_film.png")
 
 
 def target_figure(record: dict[str, Any], out: Path) -> Path:
@@ -113,7 +113,7 @@ def target_figure(record: dict[str, Any], out: Path) -> Path:
     y = np.array([row["quantity"] for row in rows])
     order = np.argsort(x)
     key_unit, q_unit = _unit(record.get("key_unit")), _unit(record["goal"].get("unit"))
-    figure = _figure(figsize=(6.4, 4.6), layout="constrained")
+    figure = plots._figure(figsize=(6.4, 4.6), layout="constrained")
     axes = figure.add_subplot()
     axes.plot(x[order], y[order], "o-", color="C0", ms=4, label=f"{name}, one run each")
     axes.axhline(record["goal"]["value"], color="C1", lw=1,
@@ -131,5 +131,5 @@ def target_figure(record: dict[str, Any], out: Path) -> Path:
                    fontsize=10)
     axes.legend(fontsize=7.5)
     axes.grid(alpha=0.3)
-    footer(figure, None, text=_command_label(record))
-    return _save(figure, out / "target.png")
+    plots.footer(figure, None, text=_command_label(record))
+    return plots._save(figure, out / "target.png")
