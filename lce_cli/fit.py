@@ -341,8 +341,8 @@ def fit_film(case: str | Path | dict, wavelength: str | float, *,
     finite-depth closed form (``route``), until the FE wavelength is within ``rtol`` of the
     target.  The interval is from the measurement uncertainty (one standard deviation) by the
     local derivative: E +- 1.96 |dE/dlambda| u, dE/dlambda from two more FE runs at
-    E (1 +- ``step``) (the FE wavelength search resolves lambda to ~0.2 %, too coarse for a
-    derivative from the secant's last, close points).  Every run is a folder
+    E (1 +- ``step``) (the secant's last points are too close for a derivative: the FE
+    wavelength search's tolerance would dominate it).  Every run is a folder
     ``OUT/eval_<i>_film.E=<value>``."""
     from lce_cli.config import load_case
 
@@ -429,7 +429,8 @@ def fit_film(case: str | Path | dict, wavelength: str | float, *,
     eps_final = fitted_row["film_strain_final"]
     notes = [f"the interval is E +- 1.96 |dE/dlambda| u from the measurement uncertainty u "
              f"= {u:.4g} m alone (dE/dlambda by central difference of the FE model at E (1 +- "
-             f"{step:g})); the model's own resolution (~0.2 % in lambda) is not in it"]
+             f"{step:g})); the FE model's discretisation error (~0.1 % in lambda at "
+             f"refinement 1) is not in it"]
     if not converged:
         notes.append(f"the FE wavelength did not come within {rtol:g} of the target in "
                      f"{max_iterations} runs; the value is interpolated on the last slope")
