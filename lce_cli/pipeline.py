@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from lce_cli.interrupts import RunInterrupted  # noqa: F401 (its home is interrupts)
 from lce_cli.model import cauchy_at_points, cell_means, cell_pressure, vertex_displacement
 from lce_cli.solver.errors import SolverError
 
@@ -272,28 +273,6 @@ def _solve_seconds() -> float | None:
     if stats is None:
         return None
     return float(stats.get("factor_seconds", 0.0) + stats.get("solve_seconds", 0.0))
-
-
-class RunInterrupted(BaseException):  # noqa: N818 - named like KeyboardInterrupt
-    """SIGINT or SIGTERM stopped the run after its current step.
-
-    A ``BaseException`` like ``KeyboardInterrupt``, so no ``except Exception`` in a scene
-    swallows it. ``exit_code`` is the shell's convention, 128 + the signal number (130, 143);
-    ``resume_command`` is the line that continues the run (set by ``run_case``).
-    """
-
-    def __init__(self, signum: int) -> None:
-        self.signum = int(signum)
-        try:
-            self.signal_name = signal.Signals(self.signum).name
-        except ValueError:
-            self.signal_name = f"signal {self.signum}"
-        self.resume_command = ""
-        super().__init__(f"interrupted by {self.signal_name}")
-
-    @property
-    def exit_code(self) -> int:
-        return 128 + self.signum
 
 
 class IncompleteRun(SolverError):

@@ -14,6 +14,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 
+def newton_options(case) -> dict:
+    """The case's Newton settings (analysis.rtol/atol/max_newton_iterations/reuse_tangent)."""
+    a = case.analysis
+    return {"rtol": a.rtol, "atol": a.atol, "max_iterations": a.max_newton_iterations,
+            "reuse_tangent": a.reuse_tangent}
+
+
 @dataclass
 class PathSolvers:
     step: float                       # the nominal load step (1 / temperature.steps)
@@ -24,8 +31,6 @@ class PathSolvers:
 
     @classmethod
     def from_case(cls, case) -> PathSolvers:
-        from lce_cli.scenes.base import newton_options
-
         a = case.analysis
         return cls(step=1.0 / case.temperature.steps, min_step=a.min_step,
                    max_steps=a.max_steps, newton_options=newton_options(case),

@@ -1,9 +1,10 @@
 """How big a case's mesh is, before anything is built: unknowns, memory and time, roughly.
 
 Why: ``mesh.refinement: 1000`` is a valid integer, and without this the run builds arrays
-until NumPy fails to allocate tens of GiB (a traceback, minutes later). The element counts come
-from each scene's own ``divisions(case)`` (pure functions of the case), so the estimate cannot
-drift from what ``build`` makes; the cost model is a fit to the measured figures of
+until NumPy fails to allocate tens of GiB (a traceback, minutes later). The element counts
+come from :mod:`lce_cli.meshing` (pure functions of the case, which the scenes build their
+meshes from), so the estimate cannot drift from what ``build`` makes; the cost model is a
+fit to the measured figures of
 docs/internals.md (peak memory and factorization time of the sparse direct solvers on the
 3D beam meshes), deliberately on the generous side: it refuses only what cannot fit.
 """
@@ -57,18 +58,18 @@ def element_counts(case: Any) -> tuple[list[int], int]:
         n = 2 * k
         counts = [n, n, n] if three_d else [n, n]
     elif case.scene == "microvalve":
-        from lce_cli.scenes.microvalve import divisions
+        from lce_cli.meshing import microvalve_divisions as divisions
 
         d = divisions(case)  # half length, full width, half height (the quarter model)
         counts = [d["x"], d["y"], d["z"]] if three_d else [d["x"], d["y"]]
     elif case.scene == "wrinkling":
-        from lce_cli.scenes.wrinkling import divisions
+        from lce_cli.meshing import wrinkling_divisions as divisions
 
         d = divisions(case)
         wavelengths = case.geometry.cell_wavelengths
         counts = [int(d["x"]) * wavelengths, int(d["film"]) + int(d["substrate"])]
     elif case.scene == "bilayer":
-        from lce_cli.scenes.bilayer import divisions
+        from lce_cli.meshing import bilayer_divisions as divisions
 
         d = divisions(case)
         counts = [d["x"], d["y"], d["z"] + d["film"]]

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from lce_cli.analysis.path import newton_options  # noqa: F401 (re-export)
 from lce_cli.material.thermo import ThermalLoad
 from lce_cli.model import FEProblem
 
@@ -104,11 +105,6 @@ def dofs_at(problem: FEProblem, predicate: Callable[[np.ndarray], np.ndarray],
     return (assembler.dim * nodes[:, None] + np.asarray(components)[None, :]).ravel()
 
 
-def newton_options(case) -> dict:
-    """The case's Newton settings (analysis.rtol/atol/max_newton_iterations/reuse_tangent)."""
-    a = case.analysis
-    return {"rtol": a.rtol, "atol": a.atol, "max_iterations": a.max_newton_iterations,
-            "reuse_tangent": a.reuse_tangent}
 
 
 GROWTH_FACTOR = 1.5  # load_control's step growth after a quick convergence (passed explicitly,
@@ -138,7 +134,7 @@ def record_and_checkpoint(recorder, record: Callable, stage: str, step: int, s: 
     noted during the step is raised by the recorder right after it writes the step
     (``RunInterrupted``): the step is then checkpointed before the run stops, so a resume
     continues after it instead of computing it again."""
-    from lce_cli.pipeline import RunInterrupted
+    from lce_cli.interrupts import RunInterrupted
 
     written = getattr(recorder, "steps", None)
     try:

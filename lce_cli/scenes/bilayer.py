@@ -91,6 +91,7 @@ from lce_cli.analysis.symmetry import (
 from lce_cli.config.errors import CaseError
 from lce_cli.forms.membrane import GridBending, MembraneFilm, plate_bending_modulus
 from lce_cli.forms.mixed import MixedAssembler
+from lce_cli.meshing import bilayer_divisions, bilayer_plate_size
 from lce_cli.model import Constraints, FEProblem, Region
 from lce_cli.scenes.base import (
     Scene,
@@ -132,21 +133,8 @@ PAPER = {"note": "Fig. 6 shows saddles at 70 and 80 degC for every aspect ratio 
 
 
 # ----------------------------------------------------------------------------- geometry
-def plate_size(case) -> tuple[float, float]:
-    """(length along the director, width across it) in m."""
-    g = case.geometry
-    width = g.length / g.aspect_ratio if g.aspect_ratio else g.width
-    return float(g.length), float(width)
-
-
-def divisions(case) -> dict[str, int]:
-    length, width = plate_size(case)
-    m = case.mesh
-    size = m.element_size / m.refinement
-    return {"x": max(m.min_elements, math.ceil(0.5 * length / size - 1e-9)),
-            "y": max(m.min_elements, math.ceil(0.5 * width / size - 1e-9)),
-            "z": m.thickness_elements * m.refinement,
-            "film": case.film.layers if case.film.model == "resolved" else 0}
+plate_size = bilayer_plate_size  # (length along the director, width) (lce_cli.meshing)
+divisions = bilayer_divisions  # the quarter plate's element counts (lce_cli.meshing)
 
 
 def quarter_mesh(case) -> MeshHex:

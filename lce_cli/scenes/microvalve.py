@@ -57,6 +57,7 @@ from lce_cli.analysis.symmetry import (
     parity_classes,
 )
 from lce_cli.forms.mixed import MixedAssembler
+from lce_cli.meshing import microvalve_divisions
 from lce_cli.model import (
     Constraints,
     FEProblem,
@@ -104,10 +105,7 @@ def graded_nodes(length: float, elements: int, grading: float) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(sizes)]) * length / sizes.sum()
 
 
-def divisions(case) -> dict[str, int]:
-    """Elements along the half length, the full width and the half height."""
-    k = case.mesh.refinement
-    return {"x": 8 * k, "y": 2 * k, "z": 2 * k}
+divisions = microvalve_divisions  # the mesh's element counts (lce_cli.meshing)
 
 
 def symmetry_planes(case) -> list[SymmetryPlane]:

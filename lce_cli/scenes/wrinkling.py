@@ -56,6 +56,9 @@ from lce_cli.analysis.checks import Checks
 from lce_cli.analysis.symmetry import SymmetryPlane, kept_planes
 from lce_cli.config.errors import CaseError
 from lce_cli.forms.mixed import MixedAssembler
+from lce_cli.meshing import (
+    wrinkling_divisions,
+)
 from lce_cli.model import Constraints, FEProblem, Region
 from lce_cli.scenes.base import (
     Scene,
@@ -74,16 +77,7 @@ from lce_cli.theory import wrinkling_theory as theory
 
 # ----------------------------------------------------------------------------- mesh
 # refinement 1 (chosen on the convergence study in bench/bench_wrinkling.py)
-ELEMENTS_PER_WAVELENGTH = 16
-FILM_ELEMENTS = 1
-SUBSTRATE_ELEMENTS = 10
-FIRST_SUBSTRATE_ELEMENT = 2.0  # height of the substrate element under the film, in film h
-
-
-def divisions(case) -> dict[str, float]:
-    k = case.mesh.refinement
-    return {"x": ELEMENTS_PER_WAVELENGTH * k, "film": FILM_ELEMENTS * k,
-            "substrate": SUBSTRATE_ELEMENTS * k, "first": FIRST_SUBSTRATE_ELEMENT / k}
+divisions = wrinkling_divisions  # the cell's element counts (lce_cli.meshing)
 
 
 def graded_depth(H: float, first: float, elements: int) -> np.ndarray:
