@@ -5,7 +5,7 @@ BIN := $(VENV)/bin
 CASE ?= cases/microvalve.yaml
 OUT ?= out/$(basename $(notdir $(CASE)))
 
-.PHONY: run test test-all bench lint study diagram clean venv
+.PHONY: run test test-all bench bench-peers lint study diagram clean venv
 
 $(BIN)/lce: pyproject.toml
 	@echo "lce: creating $(VENV) and installing lce with its dependencies (about a minute, once)"
@@ -28,9 +28,13 @@ test-all: venv  ## everything, slow studies included
 
 bench: venv  ## speed figures: assembly and solve per Newton iteration, solvers, memory
 	$(BIN)/python bench/bench_assembly.py
-	$(BIN)/python bench/bench_solver.py
+	$(BIN)/python bench/bench_solver.py  # LU vs LDL^T (new/reused analysis), inertia; auto rule
 	$(BIN)/python bench/bench_critical.py
 	$(BIN)/python bench/bench_wrinkling.py
+
+bench-peers: venv  ## lce beside FElupe (pip extra 'peers') and CalculiX (ccx on PATH); not in CI
+	$(BIN)/python -m pip install --quiet -e ".[peers]"
+	$(BIN)/python bench/bench_peers.py
 
 lint: venv
 	$(BIN)/ruff check lce_cli tests bench

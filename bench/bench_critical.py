@@ -7,6 +7,8 @@ against the cost of one monitored path step at the same size (a load-control ste
 eigen-solve a stability-monitored path makes at every step).
 
     python bench/bench_critical.py [--sizes 10000,50000]
+
+``reused``: factorizations that reused their pattern's PARDISO analysis (phase 22 only).
 """
 
 from __future__ import annotations
@@ -18,7 +20,7 @@ from lce_cli.config import load_case
 from lce_cli.scenes import microvalve
 from lce_cli.solver import linear
 from lce_cli.solver.continuation import load_control
-from lce_cli.solver.stability import lowest_eigenpairs
+from lce_cli.solver.stability import lowest_eigenpairs, stability_mass, stability_tangent
 
 
 def refinement_for(dofs: int) -> int:
@@ -30,7 +32,7 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--sizes", default="10000,50000")
     args = parser.parse_args(argv)
-    print(f"{'dofs':>7} {'solves':>6} {'eig':>4} {'factor':>6} {'critical s':>10} "
+    print(f"{'dofs':>7} {'solves':>6} {'eig':>4} {'factor':>6} {'reused':>6} {'critical s':>10} "
           f"{'step s':>7} {'steps-worth':>11}  T_critical (degC)")
     for target in (int(v) for v in args.sizes.split(",")):
         case = load_case({"scene": "microvalve", "model": "plane_stress",
@@ -40,18 +42,19 @@ def main(argv=None) -> None:
         result = microvalve.critical_point(case)
         seconds = time.perf_counter() - start
         factorizations = linear.STATS["factorizations"] - before["factorizations"]
+        reused = linear.STATS["analysis_reuses"] - before["analysis_reuses"]
         symmetric = result["symmetric"]
         start = time.perf_counter()
         run = load_control(symmetric, symmetric.initial_state(), 0.0,
                            0.5 * result["s_critical"], initial_step=0.5 * result["s_critical"],
                            min_step=1e-6, keep_states=False,
                            newton_options={"reuse_tangent": True})
-        path = microvalve.SymmetricPath(symmetric, result["antisymmetric"])
-        lowest_eigenpairs(path.stability_tangent(run.final_state, run.load_parameters[-1]),
-                          path.stability_mass(), 1)
+        lowest_eigenpairs(stability_tangent(symmetric, run.final_state, run.load_parameters[-1]),
+                          stability_mass(symmetric), 1)
         step = time.perf_counter() - start
         print(f"{result['dofs']:7d} {result['solves']:6d} {result['eigensolves']:4d} "
-              f"{factorizations:6d} {seconds:10.2f} {step:7.2f} {seconds / step:11.1f}  "
+              f"{factorizations:6d} {reused:6d} {seconds:10.2f} {step:7.2f} "
+              f"{seconds / step:11.1f}  "
               f"{result['T_critical']:.4f}", flush=True)
 
 

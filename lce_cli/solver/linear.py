@@ -93,9 +93,9 @@ _CONDITION_LIMIT = 1e14
 # differs from its transpose by more than this: assembled tangents differ by ~1e-16, a truly
 # unsymmetric matrix (a bordered system) by O(1).
 _SYMMETRY_TOLERANCE = 1e-10
-# Ruiz sweeps of the symmetric scaling: each halves the log of every row max's distance to 1;
-# three bring a u-p tangent's rows (stiffness ~ G h, constraints ~ h^d) within a few % of 1.
-_RUIZ_SWEEPS = 3
+# Ruiz sweeps of the symmetric scaling (each halves the log of every row max's distance to 1):
+# one is enough for a scale-invariant symmetry test and inertia; PARDISO scales by matching.
+_RUIZ_SWEEPS = 1
 
 _fallback_warned = False
 
@@ -201,9 +201,10 @@ def _as_square_csr(matrix) -> sp.csr_matrix:
     csr = sp.csr_matrix(matrix, dtype=np.float64)
     if csr.shape[0] != csr.shape[1]:
         raise ValueError(f"factorize expects a square matrix, got shape {csr.shape}")
-    csr = csr.copy()  # private copy: the caller may mutate theirs
-    csr.sum_duplicates()
-    csr.sort_indices()
+    if not csr.has_canonical_format:  # a private canonical copy; else nothing is changed in
+        csr = csr.copy()              # place, and every route derives new value arrays, so
+        csr.sum_duplicates()          # the caller may mutate theirs (copying a 27k tangent
+        csr.sort_indices()            # cost 20 ms a factorization)
     if not np.all(np.isfinite(csr.data)):
         raise LinearSolverError("matrix has non-finite entries")
     return csr
@@ -244,33 +245,29 @@ def _equilibrate(csr: sp.csr_matrix) -> tuple[sp.csr_matrix, np.ndarray, np.ndar
 
 
 class _Pattern:
-    """A CSR sparsity pattern and what the symmetric route derives from it, computed once.
-
-    ``rows`` (row of every stored entry), ``transpose`` (index of the (j, i) entry of every
-    (i, j) entry, or ``None`` if the pattern is not symmetric), the upper triangle with every
-    diagonal entry (PARDISO's symmetric storage needs the diagonal even where it is zero) as
-    1-based int32 arrays and the positions of the stored entries in it, and the PARDISO handle
-    whose symbolic analysis is reused (``handle``, made on first use).
+    """A structurally symmetric CSR pattern and what the symmetric route derives from it,
+    computed once: ``rows`` (row of every stored entry), ``transpose`` (index of the (j, i)
+    entry of every (i, j) entry), the upper triangle with every diagonal entry (PARDISO's
+    symmetric storage needs the diagonal even where it is zero) as 1-based int32 arrays with
+    the positions of the stored entries in it, and the PARDISO handle whose symbolic analysis
+    is reused (``handle``, made on first use).  Index arrays are int32 (memory: ~22 bytes per
+    stored entry, 0.1 GB for a 27k-unknown 3D tangent).
     """
 
-    def __init__(self, csr: sp.csr_matrix) -> None:
-        n = csr.shape[0]
+    def __init__(self, n: int, indptr: np.ndarray, indices: np.ndarray) -> None:
         self.size = n
-        self.indptr = csr.indptr.copy()
-        self.indices = csr.indices.copy()
+        self.indptr = np.asarray(indptr, dtype=np.int64)
+        self.indices = np.asarray(indices, dtype=np.int32)
+        nnz = self.indices.size
         counts = np.diff(self.indptr)
-        self.rows = np.repeat(np.arange(n, dtype=self.indices.dtype), counts)
+        self.rows = np.repeat(np.arange(n, dtype=np.int32), counts)
         self.empty_row = bool(np.any(counts == 0))
         self.handle: _Pardiso | None = None
-        self._union = None
-        self.transpose = None
-        positions = sp.csr_matrix((np.arange(1, csr.nnz + 1, dtype=np.float64), self.indices,
-                                   self.indptr), shape=csr.shape)
+        positions = sp.csr_matrix((np.arange(1, nnz + 1, dtype=np.float64), self.indices,
+                                   self.indptr), shape=(n, n))
         transposed = positions.T.tocsr()
         transposed.sort_indices()
-        if (np.array_equal(transposed.indptr, self.indptr)
-                and np.array_equal(transposed.indices, self.indices)):
-            self.transpose = transposed.data.astype(np.int64) - 1
+        self.transpose = (transposed.data - 1).astype(np.int32 if nnz < 2**31 else np.int64)
         # upper triangle plus the full diagonal (sorted by row, then column); the source of
         # every entry is its position in the full pattern's data, -1 for an added zero diagonal
         upper = np.flatnonzero(self.indices >= self.rows)
@@ -285,85 +282,162 @@ class _Pattern:
         self.upper_ia = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=n))]
                                        ).astype(np.int32) + 1
         self.upper_ja = cols[order].astype(np.int32) + 1
-
-    def symmetrised(self, csr: sp.csr_matrix) -> tuple[_Pattern, sp.csr_matrix]:
-        """``csr`` on the union of its pattern and its transpose's (absent entries stored as
-        zeros), with that union's pattern.  Why: SciPy's sparse sums drop exact zeros, so
-        ``K - sigma M`` of a symmetric ``K`` can lose an entry on one side of the diagonal
-        (a zero that is -0.0 or 1e-30 on the other) and be structurally unsymmetric."""
-        if self.transpose is not None:
-            return self, csr
-        if self._union is None:
-            n = self.size
-            rows = np.concatenate([self.rows, self.indices]).astype(np.int64)
-            cols = np.concatenate([self.indices, self.rows]).astype(np.int64)
-            source = np.concatenate([np.arange(self.indices.size), np.full(self.indices.size, -1)])
-            key = rows * n + cols
-            order = np.lexsort((-source, key))  # a stored entry before its mirror's stand-in
-            first = np.concatenate([[True], key[order][1:] != key[order][:-1]])
-            keep = order[first]
-            indptr = np.concatenate([[0], np.cumsum(np.bincount(rows[keep], minlength=n))])
-            union = sp.csr_matrix((np.ones(keep.size), cols[keep], indptr), shape=(n, n))
-            self._union = (source[keep], _Pattern(union))
-        source, pattern = self._union
-        data = np.zeros(source.size)
-        present = source >= 0
-        data[present] = csr.data[source[present]]
-        union = sp.csr_matrix((data, pattern.indices, pattern.indptr), shape=csr.shape)
-        union.has_sorted_indices = True
-        return pattern, union
-
-    def matches(self, csr: sp.csr_matrix) -> bool:
-        return (np.array_equal(self.indptr, csr.indptr)
-                and np.array_equal(self.indices, csr.indices))
-
-    def upper_data(self, data: np.ndarray) -> np.ndarray:
-        """The upper-triangle (plus diagonal) values in PARDISO's symmetric storage."""
-        out = np.zeros(self.upper_source.size)
+        # the stored upper entries in CSR order, their mirrors, rows, columns and slots in
+        # PARDISO's array (None: the array is exactly these entries, the diagonal was complete)
         present = self.upper_source >= 0
-        out[present] = data[self.upper_source[present]]
-        return out
+        self.upper_entries = self.upper_source[present]
+        self.upper_rows = self.rows[self.upper_entries]
+        self.upper_cols = self.indices[self.upper_entries]
+        self.upper_slots = None if missing.size == 0 else np.flatnonzero(present)
+        self.upper_mirror = self.transpose[self.upper_entries]
+
+    @classmethod
+    def closure(cls, csr: sp.csr_matrix, other: _Pattern | None = None) -> _Pattern:
+        """The symmetric closure of ``csr``'s pattern (united with ``other``'s)."""
+        n = csr.shape[0]
+        rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(csr.indptr))
+        cols = csr.indices.astype(np.int64)
+        parts = [rows * n + cols, cols * n + rows]
+        if other is not None:
+            parts.append(other.rows.astype(np.int64) * n + other.indices)
+        keys = np.unique(np.concatenate(parts))
+        indptr = np.concatenate([[0], np.cumsum(np.bincount(keys // n, minlength=n))])
+        return cls(n, indptr, keys % n)
+
+    def locate(self, csr: sp.csr_matrix) -> np.ndarray | None:
+        """The entries of this pattern that ``csr`` lacks, or None if ``csr`` has an entry
+        outside it (a binary search of every entry: done once per new variant)."""
+        n = self.size
+        if csr.shape[0] != n or csr.nnz > self.indices.size:
+            return None
+        keys = self.rows.astype(np.int64) * n + self.indices
+        wanted = np.repeat(np.arange(n, dtype=np.int64), np.diff(csr.indptr)) * n + csr.indices
+        position = np.minimum(np.searchsorted(keys, wanted), keys.size - 1)
+        if not np.array_equal(keys[position], wanted):
+            return None
+        kept = np.zeros(keys.size, dtype=bool)
+        kept[position] = True
+        return np.flatnonzero(~kept)
+
+    def embed(self, csr: sp.csr_matrix, missing: np.ndarray) -> np.ndarray | None:
+        """``csr``'s values on this pattern (zeros at ``missing``), after checking that
+        ``csr``'s pattern is exactly this one less ``missing``; None if it is not."""
+        if missing.size == 0:
+            if np.array_equal(self.indptr, csr.indptr) and \
+                    np.array_equal(self.indices, csr.indices):
+                return csr.data
+            return None
+        kept = np.ones(self.indices.size, dtype=bool)
+        kept[missing] = False
+        row_counts = np.diff(np.concatenate([[0], np.cumsum(kept)])[self.indptr])
+        if not (np.array_equal(row_counts, np.diff(csr.indptr))
+                and np.array_equal(self.indices[kept], csr.indices)):
+            return None
+        data = np.zeros(self.indices.size)
+        data[kept] = csr.data
+        return data
+
+    def scaled_upper(self, data: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, float]:
+        """PARDISO's upper storage of ``D A D`` and the largest ``|a_ij - a_ji| d_i d_j``,
+        computed on the upper entries only (half the work of the full pattern)."""
+        values = data[self.upper_entries]
+        products = scale[self.upper_rows] * scale[self.upper_cols]
+        asymmetry = (float(np.max(np.abs(values - data[self.upper_mirror]) * products))
+                     if values.size else 0.0)
+        values *= products
+        if self.upper_slots is None:
+            return values, asymmetry
+        out = np.zeros(self.upper_source.size)
+        out[self.upper_slots] = values
+        return out, asymmetry
+
+    def upper_matrix(self, upper: np.ndarray) -> sp.csr_matrix:
+        """The full symmetric matrix of an upper-storage array (the dense fallbacks)."""
+        triangle = sp.csr_matrix((upper, self.upper_ja - 1, self.upper_ia - 1),
+                                 shape=(self.size, self.size))
+        return sp.csr_matrix(triangle + sp.triu(triangle, k=1).T)
 
 
-_PATTERN_CACHE: OrderedDict = OrderedDict()
-_PATTERN_CACHE_SIZE = 12
+# Patterns: a few structurally symmetric "master" patterns, and every variant seen (a CSR
+# pattern keyed by size, nnz and CRCs of its index arrays) mapped to the master containing it.
+# Why variants: SciPy's sparse sums drop exact zeros, so K - sigma M, K + contact or a tangent
+# whose zero entries come and go gives patterns differing by a few entries -- 62 distinct ones
+# in a refinement-1 microvalve run, which would defeat a cache keyed on the exact pattern (96
+# analyses for 281 LDL^T factorizations).  A master absorbs a variant of its size that adds
+# entries (their union, if within _UNION_SLACK of its size), so the path's analyses converge
+# to one per symmetry class.
+_MASTERS: list[_Pattern] = []
+_MAX_MASTERS = 12
+_VARIANTS: OrderedDict = OrderedDict()
+_MAX_VARIANTS = 256
+_UNION_SLACK = 0.05
 
 
-def _pattern_of(csr: sp.csr_matrix) -> _Pattern:
-    """The cached :class:`_Pattern` of ``csr`` (LRU, keyed by size, nnz and CRCs of the index
-    arrays, confirmed by comparing them): every tangent of a path has the same pattern, so
-    the pattern's derived arrays and PARDISO analysis are computed once."""
-    key = (csr.shape[0], csr.nnz, zlib.crc32(csr.indptr.tobytes()),
-           zlib.crc32(csr.indices.tobytes()))
-    pattern = _PATTERN_CACHE.get(key)
-    if pattern is not None and pattern.matches(csr):
-        _PATTERN_CACHE.move_to_end(key)
-        return pattern
-    pattern = _Pattern(csr)
-    _PATTERN_CACHE[key] = pattern
-    while len(_PATTERN_CACHE) > _PATTERN_CACHE_SIZE:
-        _PATTERN_CACHE.popitem(last=False)  # a live factorization keeps its handle alive
-    return pattern
+def _pattern_of(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray]:
+    """The master pattern holding ``csr``'s pattern and ``csr``'s values on it."""
+    key = (csr.shape[0], csr.nnz, zlib.crc32(memoryview(csr.indptr)),
+           zlib.crc32(memoryview(csr.indices)))
+    hit = _VARIANTS.get(key)
+    if hit is not None:
+        master, missing = hit
+        data = master.embed(csr, missing)
+        if data is not None:
+            _VARIANTS.move_to_end(key)
+            _touch(master)
+            return master, data
+    n = csr.shape[0]
+    for master in reversed(_MASTERS):  # most recent first
+        missing = master.locate(csr) if master.size == n else None
+        if missing is not None:
+            break
+    else:
+        near = [m for m in reversed(_MASTERS) if m.size == n
+                and abs(m.indices.size - csr.nnz) <= _UNION_SLACK * m.indices.size]
+        master = _Pattern.closure(csr, near[0] if near else None)
+        if near:  # the union replaces the old master; its variants find the union next time
+            _MASTERS.remove(near[0])
+            for stale in [k for k, (m, _) in _VARIANTS.items() if m is near[0]]:
+                del _VARIANTS[stale]
+        _MASTERS.append(master)
+        while len(_MASTERS) > _MAX_MASTERS:
+            dropped = _MASTERS.pop(0)  # a live factorization keeps its handle alive
+            for stale in [k for k, (m, _) in _VARIANTS.items() if m is dropped]:
+                del _VARIANTS[stale]
+        missing = master.locate(csr)
+    _VARIANTS[key] = (master, missing)
+    while len(_VARIANTS) > _MAX_VARIANTS:
+        _VARIANTS.popitem(last=False)
+    _touch(master)
+    return master, master.embed(csr, missing)
+
+
+def _touch(master: _Pattern) -> None:
+    if _MASTERS and _MASTERS[-1] is not master:
+        _MASTERS.remove(master)
+        _MASTERS.append(master)
 
 
 def clear_cache() -> None:
     """Forget every cached pattern and symbolic analysis (tests; memory between studies).
     Live factorizations keep working: each holds its own handle."""
-    _PATTERN_CACHE.clear()
+    _MASTERS.clear()
+    _VARIANTS.clear()
 
 
-def _symmetric_scaling(csr: sp.csr_matrix, pattern: _Pattern) -> np.ndarray:
+def _symmetric_scaling(data: np.ndarray, pattern: _Pattern) -> np.ndarray:
     """Ruiz's symmetric equilibration: ``d`` with every row max of ``D A D`` near 1.
 
     A symmetric scaling keeps the matrix symmetric and its inertia (Sylvester), unlike the
-    row-then-column scaling of the LU route; a single sweep ``d = 1/sqrt(row max)`` leaves a
-    pressure row of a u-p tangent at ~sqrt(constraint^2 / stiffness), i.e. 1e-6 in SI units.
+    row-then-column scaling of the LU route.  ``_RUIZ_SWEEPS`` sweeps (see there).
     """
-    magnitude = np.abs(csr.data)
-    scale = np.ones(csr.shape[0])
-    for _ in range(_RUIZ_SWEEPS):
-        row_max = np.maximum.reduceat(magnitude * scale[pattern.rows] * scale[csr.indices],
-                                      csr.indptr[:-1])
+    magnitude = np.abs(data)
+    scale = np.ones(pattern.size)
+    starts = pattern.indptr[:-1]
+    row_max = np.maximum.reduceat(magnitude, starts)
+    for sweep in range(_RUIZ_SWEEPS):
+        if sweep:
+            row_max = np.maximum.reduceat(magnitude * scale[pattern.rows]
+                                          * scale[pattern.indices], starts)
         if np.any(row_max == 0):
             raise LinearSolverError("matrix is singular: it has an empty (all-zero) row")
         scale /= np.sqrt(row_max)
@@ -566,7 +640,15 @@ def _dense_inertia(scaled: sp.spmatrix) -> tuple[int, int, int]:
     import scipy.linalg as la
 
     _, block_diagonal, _ = la.ldl(scaled.toarray())
-    values = np.linalg.eigvalsh(block_diagonal)
+    # D is block diagonal with 1x1 and 2x2 blocks: their eigenvalues in closed form (an
+    # eigvalsh of the dense D cost seconds at 2k unknowns)
+    d, e = np.diag(block_diagonal).copy(), np.diag(block_diagonal, -1)
+    starts = np.flatnonzero(e != 0)
+    paired = np.zeros(d.size, dtype=bool)
+    paired[starts] = paired[starts + 1] = True
+    a, b, c = d[starts], d[starts + 1], e[starts]
+    middle, radius = 0.5 * (a + b), np.hypot(0.5 * (a - b), c)
+    values = np.concatenate([d[~paired], middle + radius, middle - radius])
     tiny = 1e-13 * np.abs(values).max() if values.size else 0.0
     return (int(np.sum(values >= 0)), int(np.sum(values < 0)),
             int(np.sum(np.abs(values) <= tiny)))
@@ -590,6 +672,7 @@ class Factorization:
     def __init__(self, scaled_solve, row_scale: np.ndarray, col_scale: np.ndarray,
                  backend: str, symmetric: bool = False,
                  counts: tuple[int, int, int] | None = None, scaled_matrix=None) -> None:
+        # scaled_matrix: (pattern, upper storage of D A D), kept for a dense inertia on demand
         self._scaled_solve = scaled_solve
         self._row_scale, self._col_scale = row_scale, col_scale
         self.backend = backend
@@ -605,8 +688,9 @@ class Factorization:
     @property
     def inertia(self) -> tuple[int, int, int] | None:
         if self._inertia is None and self._scaled_matrix is not None:
-            if self._scaled_matrix.shape[0] <= DENSE_INERTIA_LIMIT:
-                self._inertia = _dense_inertia(self._scaled_matrix)
+            pattern, upper = self._scaled_matrix
+            if pattern.size <= DENSE_INERTIA_LIMIT:
+                self._inertia = _dense_inertia(pattern.upper_matrix(upper))
                 STATS["inertias"] += 1
             self._scaled_matrix = None
         return self._inertia
@@ -629,29 +713,32 @@ class Factorization:
 
 
 def _symmetric_parts(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray, np.ndarray] | None:
-    """(pattern, scale d, data of D A D) if ``csr`` is symmetric (pattern and values, after
-    scaling, to ``_SYMMETRY_TOLERANCE``), else None.  The scaled data are symmetrised (the
-    mean of each entry and its transpose) so the LDL^T and SuperLU see the same matrix."""
+    """(pattern, scale d, PARDISO upper storage of D A D) if ``csr`` is symmetric (pattern and
+    values, after the scaling, to ``_SYMMETRY_TOLERANCE``), else None.
+
+    One symmetric scaling sweep ``d = 1/sqrt(row max)`` (entries of D A D at most 1) makes
+    the symmetry test scale invariant; PARDISO's own matching-based scaling does the rest
+    (more Ruiz sweeps cost 65 ms each on a 27k-unknown tangent, 4.4M entries, for nothing
+    measurable).  The test and the scaled values are computed on the upper entries only:
+    at 27k unknowns this costs ~0.05 s beside a 0.4 s numeric factorization.
+    """
     if csr.shape[0] == 0:
         return None
-    pattern, csr = _pattern_of(csr).symmetrised(csr)
+    pattern, data = _pattern_of(csr)
     if pattern.empty_row:
         return None
-    scale = _symmetric_scaling(csr, pattern)
-    data = csr.data * scale[pattern.rows] * scale[csr.indices]
-    mirrored = data[pattern.transpose]
-    if data.size and np.max(np.abs(data - mirrored)) > _SYMMETRY_TOLERANCE:
+    scale = _symmetric_scaling(data, pattern)
+    upper, asymmetry = pattern.scaled_upper(data, scale)
+    if asymmetry > _SYMMETRY_TOLERANCE:
         return None
-    return pattern, scale, 0.5 * (data + mirrored)
+    return pattern, scale, upper
 
 
-def _factorize_symmetric(pattern: _Pattern, scale: np.ndarray, data: np.ndarray,
-                         name: str) -> Factorization:
-    size = pattern.size
-    scaled = sp.csr_matrix((data, pattern.indices, pattern.indptr), shape=(size, size))
-    scaled.has_sorted_indices = True
+def _factorize_symmetric(csr: sp.csr_matrix, pattern: _Pattern, scale: np.ndarray,
+                         upper: np.ndarray, name: str) -> Factorization:
+    """PARDISO's LDL^T of D A D, or (scipy, or PARDISO perturbed a pivot) SuperLU of the
+    row/column-equilibrated A exactly as on the LU route, with the inertia from D A D."""
     if name == "pardiso":
-        upper = pattern.upper_data(data)
         handle, slot, counts = _pardiso_ldlt(pattern, upper)
         if counts[2] == 0:
             def scaled_solve(rhs, handle=handle, slot=slot, upper=upper):
@@ -662,9 +749,12 @@ def _factorize_symmetric(pattern: _Pattern, scale: np.ndarray, data: np.ndarray,
         # perturbed pivots: the solution would be wrong; SuperLU decides (and solves)
         logger.debug("PARDISO LDL^T perturbed %d pivots; re-checking with SuperLU", counts[2])
         handle.release(slot)
-        solve = Factorization(_factorize_scipy(scaled), scale, scale, "pardiso", True, counts)
-        return solve
-    return Factorization(_factorize_scipy(scaled), scale, scale, "scipy", True, None, scaled)
+    else:
+        counts = None
+    scaled, row_scale, col_scale = _equilibrate(csr)
+    lazy = None if counts is not None else (pattern, upper)
+    return Factorization(_factorize_scipy(scaled), row_scale, col_scale, name, True, counts,
+                         lazy)
 
 
 def factorize(matrix, backend: str | None = None, symmetric: bool | None = None
@@ -692,7 +782,7 @@ def factorize(matrix, backend: str | None = None, symmetric: bool | None = None
             and size >= PARDISO_MIN_SIZE_UNSYMMETRIC):
         _warn_fallback_once()
     if parts is not None:
-        solve = _factorize_symmetric(*parts, name)
+        solve = _factorize_symmetric(csr, *parts, name)
     else:
         scaled, row_scale, col_scale = _equilibrate(csr)
         scaled_solve = _lu_pardiso(scaled) if name == "pardiso" else _factorize_scipy(scaled)
@@ -727,18 +817,17 @@ def inertia(matrix) -> tuple[int, int, int] | None:
         return (0, 0, 0)
     if np.any(np.diff(csr.indptr) == 0):
         raise LinearSolverError("matrix has an empty row: inertia undefined (singular)")
-    pattern, csr = _pattern_of(csr).symmetrised(csr)
-    scale = _symmetric_scaling(csr, pattern)
-    data = csr.data * scale[pattern.rows] * scale[csr.indices]
+    pattern, data = _pattern_of(csr)
+    scale = _symmetric_scaling(data, pattern)
+    upper, _ = pattern.scaled_upper(data, scale)
     STATS["inertias"] += 1
     if _PARDISO_AVAILABLE:
-        handle, slot, counts = _pardiso_ldlt(pattern, pattern.upper_data(data))
+        handle, slot, counts = _pardiso_ldlt(pattern, upper)
         handle.release(slot)
         return counts
     if size > DENSE_INERTIA_LIMIT:
         return None
-    upper = sp.triu(sp.csr_matrix((data, pattern.indices, pattern.indptr), shape=csr.shape))
-    return _dense_inertia(upper + sp.triu(upper, k=1).T)
+    return _dense_inertia(pattern.upper_matrix(upper))
 
 
 def solve(matrix, rhs: np.ndarray, backend: str | None = None) -> np.ndarray:

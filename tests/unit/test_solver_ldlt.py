@@ -130,8 +130,7 @@ def test_without_matching_the_pressure_pivots_are_perturbed():
     problem = microvalve.build(case).problem
     tangent = problem.tangent(problem.initial_state(), 0.5)
     csr = linear._as_square_csr(tangent)
-    pattern, _, data = linear._symmetric_parts(csr)
-    upper = pattern.upper_data(data)
+    pattern, _, upper = linear._symmetric_parts(csr)
     counts = {}
     for matching in (0, 1):
         handle = linear._Pardiso(-2, pattern.size, pattern.upper_ia, pattern.upper_ja, 1)

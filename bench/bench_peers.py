@@ -1,0 +1,84 @@
+"""lce beside its peers on the microvalve: wall time and |T_critical - converged|.
+
+Not in CI: it times whole commands on an idle machine.  Rows:
+
+* ``lce --until critical``: ``lce run cases/microvalve.yaml --until critical`` (3D, T_critical
+  over every symmetry class and its error estimate, then the summary);
+* ``lce 20-step path``: the same case to T_final in 20 load steps without the walls and
+  without plots (``--set temperature.steps=20 --set contact.enabled=false``);
+* FElupe (``pip install -e ".[peers]"``) and CalculiX (``ccx`` on PATH): the same beam and
+  eigen-stretch -- NOT YET BUILT: the rows say so, and which of the two is installed.
+
+``converged``: the 3D extrapolated T_critical of docs/microvalve_study.md (graded mesh,
+Richardson on refinements 1-3), 65.26134 degC.
+
+    python bench/bench_peers.py [--repeat 3] [--refinement 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib.util
+import json
+import shutil
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+CASE = ROOT / "cases" / "microvalve.yaml"
+CONVERGED_T_CRITICAL = 65.26134  # degC, docs/microvalve_study.md (3D, grading 4, extrapolated)
+
+
+def lce_command() -> list[str]:
+    exe = Path(sys.executable).with_name("lce")
+    return [str(exe)] if exe.exists() else [sys.executable, "-m", "lce_cli.cli.main"]
+
+
+def time_lce(arguments: list[str], repeat: int) -> tuple[float, float | None]:
+    """Median wall seconds of ``lce run CASE ARGUMENTS`` and the run's T_critical."""
+    walls, T = [], None
+    for _ in range(repeat):
+        with tempfile.TemporaryDirectory() as out:
+            start = time.perf_counter()
+            done = subprocess.run([*lce_command(), "run", str(CASE), "-o", out, "--quiet",
+                                   *arguments], capture_output=True, text=True, cwd=ROOT)
+            walls.append(time.perf_counter() - start)
+            if done.returncode != 0:
+                raise RuntimeError(f"lce run {' '.join(arguments)} failed:\n{done.stderr}")
+            quantities = json.loads((Path(out) / "summary.json").read_text())["quantities"]
+            T = quantities.get("T_critical")
+            T = T.get("value") if isinstance(T, dict) else T
+    return statistics.median(walls), T
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--refinement", type=int, default=2)
+    args = parser.parse_args(argv)
+    mesh = ["--set", f"mesh.refinement={args.refinement}"]
+    rows = []
+    wall, T = time_lce(["--until", "critical", *mesh], args.repeat)
+    rows.append(("lce --until critical", wall, T))
+    wall, T = time_lce(["--set", "temperature.steps=20", "--set", "contact.enabled=false",
+                        "--set", "output.plots=false", *mesh], args.repeat)
+    rows.append(("lce 20-step path", wall, T))
+    print(f"microvalve 3D, refinement {args.refinement}; converged T_critical "
+          f"{CONVERGED_T_CRITICAL} degC; median of {args.repeat} (whole command)")
+    print(f"{'tool':<26} {'wall s':>8} {'T_critical degC':>16} {'|T - converged| K':>18}")
+    for name, wall, T in rows:
+        error = abs(T - CONVERGED_T_CRITICAL) if isinstance(T, (int, float)) else float("nan")
+        print(f"{name:<26} {wall:>8.2f} {T if T is not None else float('nan'):>16.5f} "
+              f"{error:>18.2e}")
+    felupe = importlib.util.find_spec("felupe") is not None
+    ccx = shutil.which("ccx")
+    print(f"{'FElupe':<26} not built yet ({'installed' if felupe else 'not installed'})")
+    print(f"{'CalculiX ccx':<26} not built yet ({ccx or 'ccx not on PATH'})")
+
+
+if __name__ == "__main__":
+    main()
