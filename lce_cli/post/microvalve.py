@@ -43,6 +43,7 @@ _MARKERS = {
     "T_critical_linear": ("T_critical_linear (linearised, FE)", "tab:purple", "--"),
     "T_critical_euler": ("T_critical_euler (clamped Euler strut)", "tab:brown", ":"),
     "T_first_contact": ("T_first_contact (FE)", "tab:green", "-."),
+    "T_secondary": ("T_secondary (branch loses stability)", "tab:orange", (0, (3, 1, 1, 1))),
 }
 
 
@@ -118,17 +119,33 @@ def _mirror(x: np.ndarray, length: float) -> np.ndarray:
     return length - x
 
 
-def _face_polygons(results: Results) -> tuple[np.ndarray, np.ndarray]:
-    """Cells drawn in the top view and their corner vertices, ordered around each polygon.
+def _view_axes(normal: int = 2) -> tuple[int, int]:
+    """The two in-plane axes of a view along ``normal`` (2: top view x-y, 1: side view x-z)."""
+    return (0, 1) if normal == 2 else (0, 2)
 
-    2D: every quad (or triangle).  3D: the faces of the cells on the z = min(z) surface
-    (z = 0, the beam's outer face; the model is the half height), projected on x-y.
-    Returns (cell indices (m,), vertex indices (m, k)).
+
+def _half_length(results: Results) -> bool:
+    """Is the output model the half length x <= L/2 (mirrored about mid-span to draw)?  Not
+    when the critical mode is antisymmetric about mid-span or the director breaks that
+    plane."""
+    planes = (results.summary or {}).get("post_buckling_planes")
+    if planes is not None:
+        return "midspan" in planes
+    x = np.asarray(results.points, dtype=float)[:, 0]
+    return bool(x.max() < 0.75 * _geometry(results)["L"])
+
+
+def _face_polygons(results: Results, normal: int = 2) -> tuple[np.ndarray, np.ndarray]:
+    """Cells drawn in a view and their corner vertices, ordered around each polygon.
+
+    2D: every quad (or triangle).  3D: the faces of the cells on the surface where the
+    ``normal`` coordinate is smallest (z = 0 for the top view, y = 0 for the side view),
+    projected on the other two axes.  Returns (cell indices (m,), vertex indices (m, k)).
     """
     points = np.asarray(results.points, dtype=float)
     cells = np.asarray(results.cells)
-    if points.shape[1] >= 3 and np.ptp(points[:, 2]) > 0:
-        z = points[:, 2]
+    if points.shape[1] >= 3 and np.ptp(points[:, normal]) > 0:
+        z = points[:, normal]
         tolerance = 1e-9 * max(np.ptp(z), 1e-300)
         on_face = np.abs(z[cells] - z.min()) <= tolerance
         keep = np.flatnonzero(on_face.sum(axis=1) == 4)
@@ -138,24 +155,29 @@ def _face_polygons(results: Results) -> tuple[np.ndarray, np.ndarray]:
             keep, corners = np.arange(len(cells)), cells
     else:
         keep, corners = np.arange(len(cells)), cells
-    # order the corners by angle about the centroid in the reference x-y plane (robust to the
-    # vertex numbering of quads, and gives the face quad of a hexahedron its cyclic order)
-    xy = points[:, :2]
+    # order the corners by angle about the centroid in the view's reference plane (robust to
+    # the vertex numbering of quads, and gives the face quad of a hexahedron its cyclic order)
+    xy = points[:, list(_view_axes(normal if points.shape[1] >= 3 else 2))]
     centre = xy[corners].mean(axis=1, keepdims=True)
     angle = np.arctan2(xy[corners][..., 1] - centre[..., 1], xy[corners][..., 0] - centre[..., 0])
     order = np.argsort(angle, axis=1)
     return keep, np.take_along_axis(corners, order, axis=1)
 
 
-def _polygons(results: Results, displacement: np.ndarray | None, scale: float = 1.0
-              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(cell indices, polygons of the model half, polygons of the mirrored half), in mm."""
-    keep, corners = _face_polygons(results)
+def _polygons(results: Results, displacement: np.ndarray | None, scale: float = 1.0,
+              normal: int = 2) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(cell indices, polygons of the model, polygons of its mirror image about mid-span
+    (none when the model is the whole length)), in mm, in the view along ``normal``."""
+    keep, corners = _face_polygons(results, normal)
     length = _geometry(results)["L"]
-    xy = np.asarray(results.points, dtype=float)[:, :2].copy()
+    points = np.asarray(results.points, dtype=float)
+    axes = list(_view_axes(normal if points.shape[1] >= 3 else 2))
+    xy = points[:, axes].copy()
     if displacement is not None:
-        xy = xy + scale * np.asarray(displacement, dtype=float)[:, :2]
+        xy = xy + scale * np.asarray(displacement, dtype=float)[:, axes]
     half = xy[corners]
+    if not _half_length(results):
+        return keep, half * MM, half[:0] * MM
     mirrored = half.copy()
     mirrored[..., 0] = _mirror(mirrored[..., 0], length)
     return keep, half * MM, mirrored * MM
@@ -178,9 +200,16 @@ def deflection_vs_temperature(results: Results, out_dir: Path) -> Path | None:
     quantities = _quantities(results)
     figure = plots._figure(figsize=(8.0, 5.6), layout="constrained")
     ax = figure.subplots()
+    mode = str((results.summary or {}).get("critical_mode") or "")
+    along_height = mode.startswith("along_height") and "buckling_amplitude" in path
 
     has_walls = "clearance" in path and bool(np.any(np.isfinite(path["clearance"])))
     label = "with contact (FE)" if has_walls else "FE (no walls in this run)"
+    if along_height:  # the beam deflects along its height: that is the curve to read
+        ax.plot(temperature, path["buckling_amplitude"] * MM, "o-", color="tab:purple", ms=4,
+                lw=1.6, label="buckling amplitude along the height (FE: mean u_z at mid-span)",
+                zorder=5)
+        label += ", sideways u_y"
     ax.plot(temperature, deflection * MM, "o-", color="tab:blue", ms=4, lw=1.6, label=label,
             zorder=4)
     free_T = results.tables.get("free_path/temperature")
@@ -211,7 +240,8 @@ def deflection_vs_temperature(results: Results, out_dir: Path) -> Path | None:
         ax.text(0.01, 0.99, note, transform=ax.transAxes, fontsize=7.5, va="top", ha="left",
                 color="0.25", wrap=True)
     ax.set_xlabel("temperature T (°C)")
-    ax.set_ylabel("mid-span deflection (mm)\n(mean u_y of the mid-span section)")
+    ax.set_ylabel("mid-span deflection (mm)\n(mean u_y of the mid-span section"
+                  + (", u_z for the mode along the height)" if along_height else ")"))
     ax.set_title(f"Microvalve ({plots.case_name(results)}): mid-span deflection vs temperature,"
                  f" {plots.temperature_span(results)} (paper Fig. 2c)", fontsize=10)
     ax.grid(alpha=0.3)
@@ -512,62 +542,76 @@ def buckling_mode(results: Results, out_dir: Path) -> Path | None:
     mode = np.asarray(mode, dtype=float)
     geometry = _geometry(results)
     length, width = geometry["L"], geometry["b"]
+    label = str((results.summary or {}).get("critical_mode")
+                or results.mode_attrs.get(0, {}).get("critical_mode") or "sideways")
+    # the mode's direction: along the height (z, drawn in the side view x-z) or sideways (y)
+    component = 2 if label.startswith("along_height") and mode.shape[1] >= 3 else 1
+    normal = 1 if component == 2 else 2
+    axis_name = "xyz"[component]
+    thickness = geometry.get("H", width) if component == 2 else width
     magnitude = np.linalg.norm(mode, axis=1)
     peak = float(magnitude.max())
     if not peak > 0:
         return None
-    scale = width / peak  # the picture: max |mode| = one beam width
-    keep, half, mirrored = _polygons(results, mode, scale)
-    _, corners = _face_polygons(results)
+    scale = thickness / peak  # the picture: max |mode| = one section thickness
+    keep, half, mirrored = _polygons(results, mode, scale, normal)
+    _, corners = _face_polygons(results, normal)
     cell_magnitude = magnitude[corners].mean(axis=1) / peak
+    cell_magnitude = np.concatenate([cell_magnitude, cell_magnitude[: len(mirrored)]])
 
     figure = plots._figure(figsize=(9.0, 6.0), layout="constrained")
     top, bottom = figure.subplots(2, 1, gridspec_kw={"height_ratios": [0.75, 1]})
     collection = PolyCollection(np.concatenate([half, mirrored]), cmap="cividis",
                                 norm=Normalize(0.0, 1.0), edgecolors="0.15", linewidths=0.3)
-    collection.set_array(np.concatenate([cell_magnitude, cell_magnitude]))
+    collection.set_array(cell_magnitude)
     top.add_collection(collection)
-    _reference_outline(top, length, width)
+    _reference_outline(top, length, thickness)
     top.axvline(length / 2 * MM, color="0.5", lw=0.8, ls="-.",
-                label="mid-span x = L/2 (mirror plane)")
+                label="mid-span x = L/2" + (" (mirror plane)" if len(mirrored) else ""))
     top.set_aspect("equal")
     top.set_xlim(-0.02 * length * MM, 1.02 * length * MM)
-    ys = np.concatenate([half[..., 1].ravel(), [0.0, width * MM]])
-    pad = 0.15 * width * MM
+    ys = np.concatenate([half[..., 1].ravel(), [0.0, thickness * MM]])
+    pad = 0.15 * thickness * MM
     top.set_ylim(ys.min() - pad, ys.max() + pad)
     top.set_xlabel("x (mm)")
-    top.set_ylabel("y (mm)")
+    top.set_ylabel(f"{axis_name} (mm)")
     top.legend(fontsize=7, loc="lower center", ncols=2)
     figure.colorbar(collection, ax=top, label="|mode| / max |mode| (–)", shrink=0.9)
     attrs = results.mode_attrs.get(0, {})
     T_mode = _finite(attrs.get("T_critical"))
     where = (f" at T_critical = {T_mode:.2f} °C" if T_mode is not None else "")
-    view = "z = 0 face, top view" if _is_3d(results) else "plane stress"
-    top.set_title(f"First buckling mode{where} ({view}); drawn with max |mode| = b = "
-                  f"{width * MM:.2f} mm", fontsize=9)
+    if not _is_3d(results):
+        view = "plane stress"
+    else:
+        view = "y = 0 face, side view" if component == 2 else "z = 0 face, top view"
+    top.set_title(f"First buckling mode{where} ({view}); drawn with max |mode| = "
+                  f"{'H' if component == 2 else 'b'} = {thickness * MM:.2f} mm", fontsize=9)
 
-    # centre line: mean u_y over each cross-section, normalised to 1 at mid-span
+    # centre line: mean u along the mode's direction over each cross-section, normalised to 1
+    # at mid-span (or at its largest value for a mode antisymmetric about mid-span)
     x = np.asarray(results.points, dtype=float)[:, 0]
     key = np.round(x / (1e-9 * length)).astype(np.int64)
     unique, inverse = np.unique(key, return_inverse=True)
     xs = np.bincount(inverse, weights=x) / np.bincount(inverse)
-    uy = np.bincount(inverse, weights=mode[:, 1]) / np.bincount(inverse)
-    midspan = uy[np.argmax(xs)]
+    uy = np.bincount(inverse, weights=mode[:, component]) / np.bincount(inverse)
+    mirror = _half_length(results)
+    midspan = uy[np.argmax(xs)] if mirror else uy[np.argmax(np.abs(uy))]
     if midspan != 0:
         uy = uy / midspan
-        full_x = np.concatenate([xs, _mirror(xs[::-1], length)])
-        full_u = np.concatenate([uy, uy[::-1]])
+        full_x = np.concatenate([xs, _mirror(xs[::-1], length)]) if mirror else xs
+        full_u = np.concatenate([uy, uy[::-1]]) if mirror else uy
         bottom.plot(full_x * MM, full_u, "o-", ms=3.5, color="tab:blue",
-                    label="FE mode: mean u_y of each section (mirrored)")
+                    label=f"FE mode: mean u_{axis_name} of each section"
+                    + (" (mirrored)" if mirror else ""))
     grid = np.linspace(0.0, length, 200)
     bottom.plot(grid * MM, 0.5 * (1.0 - np.cos(2 * np.pi * grid / length)), "--", color="0.3",
                 label="clamped Euler mode (1 − cos 2πx/L)/2")
     bottom.set_xlabel("x (mm)")
-    bottom.set_ylabel("u_y / u_y(L/2) (–)")
+    bottom.set_ylabel(f"u_{axis_name} / u_{axis_name}(L/2) (–)")
     bottom.set_title("Centre-line shape of the mode", fontsize=9)
     bottom.grid(alpha=0.3)
     bottom.legend(fontsize=8, loc="upper left")
-    figure.suptitle(f"Microvalve ({plots.case_name(results)}): first (sideways) buckling "
-                    f"mode{where}", fontsize=11)
+    figure.suptitle(f"Microvalve ({plots.case_name(results)}): first buckling mode "
+                    f"({label.replace('_', ' ')}){where}", fontsize=11)
     plots.footer(figure, results)
     return plots._save(figure, out_dir / "buckling_mode.png")
