@@ -123,4 +123,12 @@ def run_command(case_path: str, out: str | None, overrides: tuple[str, ...], qui
     lines = quantities_table(summary or {})
     if lines:
         click.echo("\n".join(lines))
+    for note in (summary or {}).get("notes") or []:
+        click.echo(f"note: {note}")
     click.echo(f"results in {out_dir}")
+    if (summary or {}).get("status") == "warning":
+        # the run finished but one of its own checks failed: say which, one line each
+        for reason in summary.get("reasons") or ["see checks in summary.json"]:
+            click.echo(f"lce: warning: {reason}", err=True)
+        click.echo(f"lce: warning: status warning ({out_dir / 'summary.json'}: checks)",
+                   err=True)
