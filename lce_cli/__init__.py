@@ -30,8 +30,8 @@ def fit_film(case: Any, wavelength: str | float, **kwargs: Any) -> Any:
 
 
 def target(case: Any, vary: str, range_: Sequence[Any], goal: str, **kwargs: Any) -> Any:
-    """The key value at which a quantity reaches a goal; see :func:`lce_cli.target.target`."""
-    from lce_cli.target import target as _target
+    """The key value at which a quantity reaches a goal; see :func:`lce_cli.targeting.target`."""
+    from lce_cli.targeting import target as _target
 
     return _target(case, vary, range_, goal, **kwargs)
 

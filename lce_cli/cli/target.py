@@ -1,5 +1,5 @@
 """``lce target CASE --vary KEY --range A,B --goal NAME=VALUE``: the value of one key at
-which a summary quantity reaches a goal (library: :func:`lce_cli.target.target`)."""
+which a summary quantity reaches a goal (library: :func:`lce_cli.targeting.target`)."""
 
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ def target_command(case_path: str, vary: str, range_: str, goal: str, xtol: floa
     (OUT/eval_<i>_<key>=<value>/); OUT/target.json and OUT/target.png. Exit 2 if the goal
     is not bracketed (the values at both ends are printed).
     """
-    from lce_cli.target import target
+    from lce_cli.targeting import target
 
     ends = [part.strip() for part in range_.split(",")]
     if len(ends) != 2 or not all(ends):

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 import lce_cli
-from lce_cli.target import TargetError
+from lce_cli.targeting import TargetError
 
 CASE = str(Path(__file__).resolve().parents[2] / "cases" / "microvalve.yaml")
 CHEAP = ["model=plane_stress", "mesh.refinement=1", "analysis.stop_after=critical"]

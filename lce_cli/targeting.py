@@ -14,9 +14,7 @@ from __future__ import annotations
 
 import json
 import math
-import sys
 import time
-import types
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -235,16 +233,3 @@ def _unit_of(case: Any, key: str) -> str:
     if key.startswith("temperature.") or key.endswith("T_NI"):
         return "degC"
     return "1"
-
-
-class _CallableModule(types.ModuleType):
-    """``lce_cli.target`` is both this module and the function of that name (exported by
-    the package): importing the module (``from lce_cli.target import TargetError``) makes
-    Python bind the package attribute ``lce_cli.target`` to the module, which would shadow
-    the function; a callable module keeps ``lce_cli.target(...)`` working either way."""
-
-    def __call__(self, *args: Any, **kwargs: Any) -> FitResult:
-        return target(*args, **kwargs)
-
-
-sys.modules[__name__].__class__ = _CallableModule
