@@ -319,6 +319,9 @@ def _closed_form_modulus(wavelength: float, case: Any, route: str) -> float:
     return math.exp(brentq(gap, low, high, xtol=1e-12))
 
 
+FILM_REFINEMENT = 2  # the cell mesh the inversion uses unless --set mesh.refinement says
+
+
 def fit_film(case: str | Path | dict, wavelength: str | float, *,
              uncertainty: str | float | None = None, out: str | Path | None = None,
              overrides: Sequence[str] | None = None, configuration: str = "reference",
@@ -356,6 +359,12 @@ def fit_film(case: str | Path | dict, wavelength: str | float, *,
     if configuration not in ("reference", "deformed"):
         raise FitError(f"--configuration: {configuration!r}; allowed: reference, deformed")
     base = load_case(case, overrides)  # CaseError names the file and key
+    if base.scene == "wrinkling" and base.mesh.refinement < FILM_REFINEMENT and not any(
+            o.split("=", 1)[0].strip() == "mesh.refinement" for o in overrides):
+        # E ~ lambda^3 triples the cell's wavelength error: refinement 1 (0.1 % in lambda)
+        # misses the 1 % agreement with the finite-depth route, refinement 2 meets it
+        overrides = [f"mesh.refinement={FILM_REFINEMENT}", *overrides]
+        base = load_case(case, overrides)
     if base.scene != "wrinkling":
         raise FitError(f"{case}: scene {base.scene!r}; fit film needs a wrinkling case "
                        "(e.g. cases/wrinkling.yaml)")
@@ -429,8 +438,8 @@ def fit_film(case: str | Path | dict, wavelength: str | float, *,
     eps_final = fitted_row["film_strain_final"]
     notes = [f"the interval is E +- 1.96 |dE/dlambda| u from the measurement uncertainty u "
              f"= {u:.4g} m alone (dE/dlambda by central difference of the FE model at E (1 +- "
-             f"{step:g})); the FE model's discretisation error (~0.1 % in lambda at "
-             f"refinement 1) is not in it"]
+             f"{step:g})); the FE model's own discretisation error (mesh.refinement "
+             f"{base.mesh.refinement}; ~0.1 % in lambda at refinement 1) is not in it"]
     if not converged:
         notes.append(f"the FE wavelength did not come within {rtol:g} of the target in "
                      f"{max_iterations} runs; the value is interpolated on the last slope")

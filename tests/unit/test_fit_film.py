@@ -29,8 +29,11 @@ def _wavelength(tmp_path: Path, E: float, extra: list[str]) -> dict:
 def test_round_trip_recovers_film_modulus(tmp_path, captured):
     E_true = 5.0e9
     q = _wavelength(tmp_path, E_true, [])
+    # the data came from the case's refinement-1 cell: invert with the same model (fit film
+    # would otherwise use refinement 2, its default for the 1 % agreement with the formula)
     result = lce_cli.fit_film(CASE, q["wavelength"], uncertainty="0.5 um",
-                              out=tmp_path / "fit", overrides=["temperature.steps=2"])
+                              out=tmp_path / "fit",
+                              overrides=["temperature.steps=2", "mesh.refinement=1"])
     E, (low, high) = result.value("film.E"), result.interval("film.E")
     rtol = result.record["rtol"]  # on the wavelength; E ~ lambda^3
     assert E == pytest.approx(E_true, rel=3 * 3 * rtol)
@@ -55,7 +58,7 @@ def test_deformed_configuration_is_the_reference_one_shrunk(tmp_path):
     q = _wavelength(tmp_path, E_true, [])
     deformed = q["wavelength"] * (1 - q["film_strain_final"])
     result = lce_cli.fit_film(CASE, deformed, configuration="deformed",
-                              overrides=["temperature.steps=2"], step=0.05)
+                              overrides=["temperature.steps=2", "mesh.refinement=1"], step=0.05)
     assert result.value("film.E") == pytest.approx(E_true, rel=1e-3)
 
 
