@@ -6,8 +6,12 @@ Not in CI: it times whole commands on an idle machine.  Rows:
   over every symmetry class and its error estimate, then the summary);
 * ``lce 20-step path``: the same case to T_final in 20 load steps without the walls and
   without plots (``--set temperature.steps=20 --set contact.enabled=false``);
-* FElupe (``pip install -e ".[peers]"``) and CalculiX (``ccx`` on PATH): the same beam and
-  eigen-stretch -- NOT YET BUILT: the rows say so, and which of the two is installed.
+* ``FElupe nx,ny,nz``: bench/peer_felupe.py in its own process (``pip install -e
+  ".[peers]"``): the same beam, eigen-stretch and material in FElupe (quadratic hexahedra, a
+  condensed constant pressure, uniform quarter meshes), T_critical by the lowest eigenvalue;
+* CalculiX (``ccx`` on PATH): NOT BUILT YET -- the row says so (and whether ccx is there).
+  FElupe's 20-step path is not built either (lce's goes through post-buckling; a fair peer
+  needs the same imperfection and branch).
 
 ``converged``: the 3D extrapolated T_critical of docs/microvalve_study.md (graded mesh,
 Richardson on refinements 1-3), 65.26134 degC.
@@ -59,6 +63,8 @@ def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--refinement", type=int, default=2)
+    parser.add_argument("--felupe-meshes", default="16,4,4;24,6,6",
+                        help="FElupe quarter meshes (elements along half x, y, half z)")
     args = parser.parse_args(argv)
     mesh = ["--set", f"mesh.refinement={args.refinement}"]
     rows = []
@@ -74,9 +80,21 @@ def main(argv=None) -> None:
         error = abs(T - CONVERGED_T_CRITICAL) if isinstance(T, (int, float)) else float("nan")
         print(f"{name:<26} {wall:>8.2f} {T if T is not None else float('nan'):>16.5f} "
               f"{error:>18.2e}")
-    felupe = importlib.util.find_spec("felupe") is not None
+    felupe = all(importlib.util.find_spec(m) is not None for m in ("felupe", "tensortrax"))
+    for mesh_counts in (args.felupe_meshes.split(";") if felupe else []):
+        start = time.perf_counter()
+        done = subprocess.run([sys.executable, str(ROOT / "bench" / "peer_felupe.py"), "--n",
+                               mesh_counts], capture_output=True, text=True, cwd=ROOT)
+        wall = time.perf_counter() - start
+        if done.returncode != 0:
+            print(f"{'FElupe ' + mesh_counts:<26} failed: {done.stderr.strip()[-200:]}")
+            continue
+        T = json.loads(done.stdout.strip().splitlines()[-1])["T_critical"]
+        print(f"{'FElupe ' + mesh_counts:<26} {wall:>8.2f} {T:>16.5f} "
+              f"{abs(T - CONVERGED_T_CRITICAL):>18.2e}")
+    if not felupe:
+        print(f"{'FElupe':<26} not installed (pip install -e '.[peers]')")
     ccx = shutil.which("ccx")
-    print(f"{'FElupe':<26} not built yet ({'installed' if felupe else 'not installed'})")
     print(f"{'CalculiX ccx':<26} not built yet ({ccx or 'ccx not on PATH'})")
 
 

@@ -64,8 +64,8 @@ Non-finite solutions always raise.
 from __future__ import annotations
 
 import contextlib
-import copy
 import ctypes
+import importlib.util
 import logging
 import os
 import time
@@ -99,12 +99,40 @@ _RUIZ_SWEEPS = 1
 
 _fallback_warned = False
 
-try:  # pragma: no cover - depends on the platform
-    import pypardiso as _pypardiso
+def _find_mkl():
+    """MKL's runtime library (``mkl_rt``, installed with pypardiso's ``mkl`` dependency),
+    loaded directly: importing pypardiso (0.25 s, its SciPy aliases) and constructing a
+    PyPardisoSolver (0.2 s, ``find_library`` runs a subprocess) cost half a second of every
+    run's start-up on a 2-core machine.  Looked for where pypardiso looks
+    (``$PYPARDISO_MKL_RT``, then ``lib``/``Library/bin`` under the environment and the user
+    base, shortest path first); ``None`` if not there, and then pypardiso's own search."""
+    import glob
+    import site
+    import sys
 
+    candidates = [os.environ["PYPARDISO_MKL_RT"]] if os.environ.get("PYPARDISO_MKL_RT") else []
+    for base in (sys.prefix, site.USER_BASE or ""):
+        candidates += sorted(glob.glob(f"{base}/lib/*mkl_rt*")
+                             + glob.glob(f"{base}/Library/bin/*mkl_rt*"), key=len)
+    for path in candidates:
+        try:
+            return ctypes.CDLL(path)
+        except OSError:
+            continue
+    return None
+
+
+try:  # pragma: no cover - depends on the platform
+    if importlib.util.find_spec("pypardiso") is None:
+        raise ImportError("pypardiso is not installed")
+    _mkl_library = _find_mkl()
+    if _mkl_library is None:
+        import pypardiso as _pypardiso_module  # its own search for mkl_rt
+
+        _mkl_library = _pypardiso_module.PyPardisoSolver(mtype=11).libmkl
     _PARDISO_AVAILABLE = True
 except Exception:  # ImportError, or OSError when mkl_rt cannot be loaded
-    _pypardiso = None
+    _mkl_library = None
     _PARDISO_AVAILABLE = False
 
 Solve = Callable[[np.ndarray], np.ndarray]
@@ -448,16 +476,19 @@ def _symmetric_scaling(data: np.ndarray, pattern: _Pattern) -> np.ndarray:
 # PARDISO through ctypes
 
 _mkl_pardiso = None
-_pardiso_prototype = None
 
 
 def _pardiso_function():
-    """MKL's ``pardiso`` entry point, loaded once through pypardiso (which knows where mkl_rt
-    is; constructing a PyPardisoSolver searches for it, ~0.2 s, so it is done once)."""
-    global _mkl_pardiso, _pardiso_prototype
+    """MKL's ``pardiso`` entry point (argument types as in MKL's C interface)."""
+    global _mkl_pardiso
     if _mkl_pardiso is None:
-        _pardiso_prototype = _pypardiso.PyPardisoSolver(mtype=11)
-        _mkl_pardiso = _pardiso_prototype._mkl_pardiso
+        function = _mkl_library.pardiso
+        int_p = ctypes.POINTER(ctypes.c_int32)
+        function.argtypes = [ctypes.POINTER(ctypes.c_int64), int_p, int_p, int_p, int_p, int_p,
+                             ctypes.c_void_p, int_p, int_p, int_p, int_p, int_p, int_p,
+                             ctypes.c_void_p, ctypes.c_void_p, int_p]
+        function.restype = None
+        _mkl_pardiso = function
     return _mkl_pardiso
 
 
@@ -835,19 +866,12 @@ def solve(matrix, rhs: np.ndarray, backend: str | None = None) -> np.ndarray:
     return factorize(matrix, backend)(rhs)
 
 
-# kept for callers of the old private helpers (tests compare the direct PARDISO calls with
-# pypardiso's own solver)
+# pypardiso's own solver, which the tests compare the direct PARDISO calls with
 def _new_pardiso_solver():
-    """A fresh PyPardisoSolver (mtype 11) sharing the loaded library (reference solves)."""
-    _pardiso_function()
-    solver = copy.copy(_pardiso_prototype)
-    solver.pt = np.zeros_like(_pardiso_prototype.pt)
-    solver.iparm = np.zeros_like(_pardiso_prototype.iparm)
-    solver.perm = np.zeros_like(_pardiso_prototype.perm)
-    solver.factorized_A = sp.csr_matrix((0, 0))
-    solver.mtype = 11
-    solver.set_phase(13)
-    return solver
+    """A fresh pypardiso PyPardisoSolver (mtype 11): an independent reference for tests."""
+    import pypardiso
+
+    return pypardiso.PyPardisoSolver(mtype=11)
 
 
 def _free(solver) -> None:
