@@ -68,6 +68,7 @@ import ctypes
 import importlib.util
 import logging
 import os
+import threading
 import time
 import warnings
 import weakref
@@ -98,6 +99,10 @@ _SYMMETRY_TOLERANCE = 1e-10
 _RUIZ_SWEEPS = 1
 
 _fallback_warned = False
+# The pattern cache and the PARDISO handles it shares are process-wide: one lock serialises
+# their use (ctypes releases the GIL during a PARDISO call, and a sweep's dask workers may be
+# threads); a Python-level lock costs ~0.1 us beside milliseconds of a solve.
+_LOCK = threading.RLock()
 
 def _find_mkl():
     """MKL's runtime library (``mkl_rt``, installed with pypardiso's ``mkl`` dependency),
@@ -403,6 +408,11 @@ _UNION_SLACK = 0.05
 
 def _pattern_of(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray]:
     """The master pattern holding ``csr``'s pattern and ``csr``'s values on it."""
+    with _LOCK:
+        return _pattern_of_unlocked(csr)
+
+
+def _pattern_of_unlocked(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray]:
     key = (csr.shape[0], csr.nnz, zlib.crc32(memoryview(csr.indptr)),
            zlib.crc32(memoryview(csr.indices)))
     hit = _VARIANTS.get(key)
@@ -499,6 +509,13 @@ _DOUBLE_P = ctypes.POINTER(ctypes.c_double)
 def _call(function, pt, maxfct: int, mnum: int, mtype: int, phase: int, n: int, data, ia, ja,
           perm, iparm, rhs=None) -> tuple[int, np.ndarray | None]:
     """One PARDISO call; returns (error code, solution or None)."""
+    with _LOCK:
+        return _call_unlocked(function, pt, maxfct, mnum, mtype, phase, n, data, ia, ja, perm,
+                              iparm, rhs)
+
+
+def _call_unlocked(function, pt, maxfct, mnum, mtype, phase, n, data, ia, ja, perm, iparm,
+                   rhs) -> tuple[int, np.ndarray | None]:
     nrhs = 1 if rhs is None or rhs.ndim == 1 else rhs.shape[1]
     b = np.zeros(1) if rhs is None else rhs
     x = np.zeros(1) if rhs is None else np.zeros_like(rhs)
@@ -566,13 +583,14 @@ class _Pardiso:
 
     def factor(self, data: np.ndarray) -> tuple[int, tuple[int, int, int]]:
         """Numeric factorization into a free slot: (slot, (positive, negative, perturbed))."""
-        slot = self.free_slots.pop()
-        error, _ = _call(self.function, self.pt, self.maxfct, slot, self.mtype, 22, self.n, data,
-                         self.ia, self.ja, self.perm, self.iparm)
-        if error != 0:
-            self.release(slot)
-            raise LinearSolverError(f"PARDISO factorization failed (error {error})")
-        counts = (int(self.iparm[21]), int(self.iparm[22]), int(self.iparm[13]))
+        with _LOCK:
+            slot = self.free_slots.pop()
+            error, _ = _call(self.function, self.pt, self.maxfct, slot, self.mtype, 22, self.n,
+                             data, self.ia, self.ja, self.perm, self.iparm)
+            if error != 0:
+                self.release(slot)
+                raise LinearSolverError(f"PARDISO factorization failed (error {error})")
+            counts = (int(self.iparm[21]), int(self.iparm[22]), int(self.iparm[13]))
         return slot, counts
 
     def solve(self, slot: int, data: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -585,12 +603,13 @@ class _Pardiso:
 
     def release(self, slot: int) -> None:
         """Phase 0 for one slot (its L and U), which becomes free again."""
-        try:
-            _call(self.function, self.pt, self.maxfct, slot, self.mtype, 0, self.n, None,
-                  self.ia, self.ja, self.perm, self.iparm)
-        except Exception:  # pragma: no cover - best effort at interpreter shutdown
-            pass
-        self.free_slots.append(slot)
+        with _LOCK:
+            try:
+                _call(self.function, self.pt, self.maxfct, slot, self.mtype, 0, self.n, None,
+                      self.ia, self.ja, self.perm, self.iparm)
+            except Exception:  # pragma: no cover - best effort at interpreter shutdown
+                pass
+            self.free_slots.append(slot)
 
 
 _MAX_FACTORS = 6  # live factorizations of one pattern sharing one analysis
@@ -600,6 +619,12 @@ def _pardiso_ldlt(pattern: _Pattern, upper: np.ndarray
                   ) -> tuple[_Pardiso, int, tuple[int, int, int]]:
     """LDL^T of the symmetric matrix whose PARDISO upper storage is ``upper``, reusing the
     pattern's analysis; a perturbed pivot under a reused analysis earns a fresh one."""
+    with _LOCK:
+        return _pardiso_ldlt_unlocked(pattern, upper)
+
+
+def _pardiso_ldlt_unlocked(pattern: _Pattern, upper: np.ndarray
+                           ) -> tuple[_Pardiso, int, tuple[int, int, int]]:
     handle = pattern.handle
     reused = handle is not None and bool(handle.free_slots)
     if not reused:

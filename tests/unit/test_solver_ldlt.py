@@ -192,3 +192,22 @@ def test_newton_reports_the_inertia_of_its_last_factorization(beam):
         assert result.inertia == expected
     else:
         assert result.inertia is None
+
+
+@PARDISO
+def test_threads_sharing_a_pattern_get_their_own_answers(beam):
+    """Two threads factorizing and solving matrices of one pattern at once (a sweep's dask
+    workers may be threads; the cached handles are shared): each gets its own solution."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    _, _, tangent, _ = beam
+    rhs = np.ones(tangent.shape[0])
+    expected = linear.factorize(tangent, backend="pardiso")(rhs)
+
+    def work(k: float):
+        return [k * linear.factorize(k * tangent, backend="pardiso")(rhs) for _ in range(5)]
+
+    with ThreadPoolExecutor(2) as pool:
+        for result in pool.map(work, (1.0, 2.0, 3.0, 4.0)):
+            for x in result:
+                np.testing.assert_allclose(x, expected, rtol=1e-10, atol=1e-14)
