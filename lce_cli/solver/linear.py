@@ -296,6 +296,7 @@ class _Pattern:
         self.rows = np.repeat(np.arange(n, dtype=np.int32), counts)
         self.empty_row = bool(np.any(counts == 0))
         self.handle: _Pardiso | None = None
+        self._positions = None
         positions = sp.csr_matrix((np.arange(1, nnz + 1, dtype=np.float64), self.indices,
                                    self.indptr), shape=(n, n))
         transposed = positions.T.tocsr()
@@ -326,46 +327,48 @@ class _Pattern:
 
     @classmethod
     def closure(cls, csr: sp.csr_matrix, other: _Pattern | None = None) -> _Pattern:
-        """The symmetric closure of ``csr``'s pattern (united with ``other``'s)."""
+        """The symmetric closure of ``csr``'s pattern (united with ``other``'s), by sparse sums
+        of positive stand-ins (nothing cancels, so SciPy prunes nothing)."""
         n = csr.shape[0]
-        rows = np.repeat(np.arange(n, dtype=np.int64), np.diff(csr.indptr))
-        cols = csr.indices.astype(np.int64)
-        parts = [rows * n + cols, cols * n + rows]
+        ones = sp.csr_matrix((np.ones(csr.nnz), csr.indices, csr.indptr), shape=(n, n))
+        union = ones + ones.T
         if other is not None:
-            parts.append(other.rows.astype(np.int64) * n + other.indices)
-        keys = np.unique(np.concatenate(parts))
-        indptr = np.concatenate([[0], np.cumsum(np.bincount(keys // n, minlength=n))])
-        return cls(n, indptr, keys % n)
+            union = union + other.ones()
+        union = sp.csr_matrix(union)
+        union.sort_indices()
+        return cls(n, union.indptr, union.indices)
+
+    def ones(self) -> sp.csr_matrix:
+        return sp.csr_matrix((np.ones(self.indices.size), self.indices, self.indptr),
+                             shape=(self.size, self.size))
 
     def locate(self, csr: sp.csr_matrix) -> np.ndarray | None:
         """The entries of this pattern that ``csr`` lacks, or None if ``csr`` has an entry
-        outside it (a binary search of every entry: done once per new variant)."""
+        outside it: an elementwise product of sparse stand-ins (a merge per row, O(nnz);
+        a binary search of every entry cost 40 ms at 8k unknowns, and a path meets hundreds
+        of variants)."""
         n = self.size
         if csr.shape[0] != n or csr.nnz > self.indices.size:
             return None
-        keys = self.rows.astype(np.int64) * n + self.indices
-        wanted = np.repeat(np.arange(n, dtype=np.int64), np.diff(csr.indptr)) * n + csr.indices
-        position = np.minimum(np.searchsorted(keys, wanted), keys.size - 1)
-        if not np.array_equal(keys[position], wanted):
+        if self._positions is None:
+            self._positions = sp.csr_matrix((np.arange(1.0, self.indices.size + 1),
+                                             self.indices, self.indptr), shape=(n, n))
+        ones = sp.csr_matrix((np.ones(csr.nnz), csr.indices, csr.indptr), shape=(n, n))
+        common = self._positions.multiply(ones)
+        if common.nnz != csr.nnz:
             return None
-        kept = np.zeros(keys.size, dtype=bool)
-        kept[position] = True
+        kept = np.zeros(self.indices.size, dtype=bool)
+        kept[np.asarray(common.tocsr().data, dtype=np.int64) - 1] = True
         return np.flatnonzero(~kept)
 
-    def embed(self, csr: sp.csr_matrix, missing: np.ndarray) -> np.ndarray | None:
-        """``csr``'s values on this pattern (zeros at ``missing``), after checking that
-        ``csr``'s pattern is exactly this one less ``missing``; None if it is not."""
+    def embed(self, csr: sp.csr_matrix, missing: np.ndarray) -> np.ndarray:
+        """``csr``'s values on this pattern (zeros at ``missing``).  ``csr``'s pattern is
+        this one less ``missing`` by construction: its variant key (size, nnz and CRC-32s of
+        both index arrays) was located here."""
         if missing.size == 0:
-            if np.array_equal(self.indptr, csr.indptr) and \
-                    np.array_equal(self.indices, csr.indices):
-                return csr.data
-            return None
+            return csr.data
         kept = np.ones(self.indices.size, dtype=bool)
         kept[missing] = False
-        row_counts = np.diff(np.concatenate([[0], np.cumsum(kept)])[self.indptr])
-        if not (np.array_equal(row_counts, np.diff(csr.indptr))
-                and np.array_equal(self.indices[kept], csr.indices)):
-            return None
         data = np.zeros(self.indices.size)
         data[kept] = csr.data
         return data
@@ -418,29 +421,23 @@ def _pattern_of_unlocked(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray]:
     hit = _VARIANTS.get(key)
     if hit is not None:
         master, missing = hit
-        data = master.embed(csr, missing)
-        if data is not None:
-            _VARIANTS.move_to_end(key)
-            _touch(master)
-            return master, data
+        _VARIANTS.move_to_end(key)
+        _touch(master)
+        return master, master.embed(csr, missing)
     n = csr.shape[0]
-    for master in reversed(_MASTERS):  # most recent first
-        missing = master.locate(csr) if master.size == n else None
-        if missing is not None:
-            break
+    same_size = [m for m in reversed(_MASTERS) if m.size == n]  # most recent first
+    missing = same_size[0].locate(csr) if same_size else None
+    if missing is not None:
+        master = same_size[0]
     else:
-        near = [m for m in reversed(_MASTERS) if m.size == n
-                and abs(m.indices.size - csr.nnz) <= _UNION_SLACK * m.indices.size]
+        near = [m for m in same_size
+                if abs(m.indices.size - csr.nnz) <= _UNION_SLACK * m.indices.size]
         master = _Pattern.closure(csr, near[0] if near else None)
         if near:  # the union replaces the old master; its variants find the union next time
-            _MASTERS.remove(near[0])
-            for stale in [k for k, (m, _) in _VARIANTS.items() if m is near[0]]:
-                del _VARIANTS[stale]
+            _forget(near[0])
         _MASTERS.append(master)
         while len(_MASTERS) > _MAX_MASTERS:
-            dropped = _MASTERS.pop(0)  # a live factorization keeps its handle alive
-            for stale in [k for k, (m, _) in _VARIANTS.items() if m is dropped]:
-                del _VARIANTS[stale]
+            _forget(_MASTERS[0])  # a live factorization keeps its handle alive
         missing = master.locate(csr)
     _VARIANTS[key] = (master, missing)
     while len(_VARIANTS) > _MAX_VARIANTS:
@@ -449,9 +446,19 @@ def _pattern_of_unlocked(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray]:
     return master, master.embed(csr, missing)
 
 
-def _touch(master: _Pattern) -> None:
-    if _MASTERS and _MASTERS[-1] is not master:
+def _forget(master: _Pattern) -> None:
+    """Drop a master and the variants mapped to it."""
+    if master in _MASTERS:
         _MASTERS.remove(master)
+    for stale in [k for k, (m, _) in _VARIANTS.items() if m is master]:
+        del _VARIANTS[stale]
+
+
+def _touch(master: _Pattern) -> None:
+    """Most recently used last (the eviction order)."""
+    if not _MASTERS or _MASTERS[-1] is not master:
+        if master in _MASTERS:
+            _MASTERS.remove(master)
         _MASTERS.append(master)
 
 

@@ -211,3 +211,41 @@ def test_threads_sharing_a_pattern_get_their_own_answers(beam):
         for result in pool.map(work, (1.0, 2.0, 3.0, 4.0)):
             for x in result:
                 np.testing.assert_allclose(x, expected, rtol=1e-10, atol=1e-14)
+
+
+@PARDISO
+def test_zero_pruned_variants_of_a_pattern_share_its_analysis(beam):
+    """SciPy's sums drop exact zeros, so a path meets its tangent's pattern less a few entries
+    (and, once, plus a few): each variant is factorized under the analysis of the pattern
+    that contains it, with the same answers as its own dense solve."""
+    _, _, tangent, _ = beam
+    rng = np.random.default_rng(11)
+    rhs = rng.standard_normal(tangent.shape[0])
+    linear.clear_cache()
+    linear.factorize(tangent, backend="pardiso")
+    analyses = linear.STATS["analyses"]
+    coo = sp.triu(tangent, k=1).tocoo()
+    for _ in range(3):  # drop three symmetric pairs of off-diagonal entries
+        pick = rng.choice(coo.nnz, 3, replace=False)
+        lil = tangent.tolil()
+        for i, j in zip(coo.row[pick], coo.col[pick], strict=True):
+            lil[i, j] = lil[j, i] = 0.0
+        variant = sp.csr_matrix(lil)
+        variant.eliminate_zeros()  # the assembly's explicit zeros go too
+        assert variant.nnz <= tangent.nnz - 6
+        x = linear.factorize(variant, backend="pardiso")(rhs)
+        expected = np.linalg.solve(variant.toarray(), rhs)
+        np.testing.assert_allclose(x, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
+    assert linear.STATS["analyses"] == analyses
+    # a variant with entries outside the pattern: one new (united) analysis, then shared
+    extra = tangent.tolil()
+    i, j = 0, tangent.shape[0] - 1
+    assert j not in tangent.indices[tangent.indptr[i]:tangent.indptr[i + 1]]
+    extra[i, j] = extra[j, i] = 1e-3 * abs(tangent).max()
+    extra = sp.csr_matrix(extra)
+    x = linear.factorize(extra, backend="pardiso")(rhs)
+    expected = np.linalg.solve(extra.toarray(), rhs)
+    np.testing.assert_allclose(x, expected, rtol=0, atol=1e-9 * np.abs(expected).max())
+    assert linear.STATS["analyses"] == analyses + 1
+    linear.factorize(tangent, backend="pardiso")
+    assert linear.STATS["analyses"] == analyses + 1
