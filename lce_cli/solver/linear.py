@@ -10,35 +10,38 @@ Symmetric matrices (the FE tangents, ``K - sigma M``): one LDL^T
 The tangents are symmetric to round-off (displacement + pressure multipliers: symmetric
 indefinite), so they are factorized as symmetric indefinite LDL^T by PARDISO (``mtype -2``,
 Bunch-Kaufman pivoting) with **weighted matching and scaling on** (iparm(11) = iparm(13) = 1).
-Why these settings: with PARDISO's defaults, ``mtype -2`` perturbs every zero pressure pivot
-(the pivots are chosen inside supernodes only, and a pressure row has a zero diagonal), which
-makes both the solution (iterative refinement has to repair it) and the inertia wrong; the
-matching pairs each pressure with a displacement into a 2x2 pivot and the perturbed-pivot count
+Why these settings: without them ``mtype -2`` chooses its pivots inside supernodes only, and a
+pressure row has a zero diagonal: on the default 3D microvalve tangent (8431 unknowns) it
+perturbed 96 pivots and counted 1033 negative eigenvalues instead of 1026 (tested).  The
+matching pairs each pressure with a displacement into a 2x2 pivot, and the perturbed-pivot count
 iparm(14) is 0 on regular tangents.  That count is checked on every factorization: a perturbed
 factorization is never trusted for a solve (the matrix goes to SuperLU, which decides "singular"
 with a condition estimate, as for the unsymmetric route) and is reported in the inertia triple.
 
-Compared with the general LU (``mtype 11``) it replaces, measured in bench/bench_solver.py:
-about 2x faster factorization, 3-4x faster solves, 40 % less memory, and Sylvester's inertia of
-the matrix for free -- the stability test of a path (``inertia`` below) costs one factorization
-that Newton may already have made.
+Against the general LU (``mtype 11``) it replaces, bench/bench_solver.py prints the figures on
+the microvalve's tangents: with the analysis reused the factorization is about 2x faster at 8k
+and 27k unknowns, solves cost about the same, and Sylvester's inertia comes for free -- the
+stability test of a path (``inertia`` below) costs one numeric factorization, or none where
+Newton has just made it (``NewtonResult.inertia``).
 
 Symbolic analysis reuse.  PARDISO's phase 11 (fill-reducing ordering, matching, symbolic
 factorization) depends only on the sparsity pattern (and, for the matching, on values of the
-same kind), and is 30-60 % of a factorization of a 3D tangent.  Along a path the pattern never
-changes (Newton iterations, steps, each symmetry class's tangent in the stability watch), so one
-PARDISO handle per *pattern* is kept (a small LRU cache keyed by the pattern's arrays) and every
-later factorization with that pattern runs the numeric phase 22 only, into one of the handle's
-``maxfct`` factor slots (several live factorizations of one pattern: the old and the new
-Newton tangent, the bordered system's tangent next to an eigen-solve's shifted one).  The
-matching computed with the first values is kept; if a later factorization with the reused
-analysis perturbs a pivot, a fresh analysis on the current values is made (a new handle that
-replaces the cached one) before the factorization is judged.
+same kind); with it a first factorization costs 2-2.5x a numeric one (phase 22).  Along a path
+the pattern hardly changes (Newton iterations, steps, each symmetry class's tangent in the
+stability watch), so one PARDISO handle is kept per structurally symmetric *master* pattern,
+and each pattern met (a *variant*: SciPy's sums drop exact zeros, so ``K - sigma M`` or a
+tangent with a contact term lack a few entries) is mapped to the master containing it; every
+later factorization runs the numeric phase 22 only, into one of the handle's ``maxfct`` factor
+slots (several live factorizations of one pattern: the old and the new Newton tangent, the
+bordered system's tangent next to an eigen-solve's shifted one).  A 3D microvalve run makes 20
+analyses for 318 LDL^T factorizations.  The matching computed with the first values is kept;
+if a later factorization with the reused analysis perturbs a pivot, a fresh analysis on the
+current values is made (a new handle that replaces the cached one) before it is judged.
 
 Backends
 --------
-* ``pardiso`` (Intel MKL PARDISO, called through ctypes on the library :mod:`pypardiso` loads)
-  when importable: multithreaded and much faster on 3D problems.
+* ``pardiso`` (Intel MKL PARDISO, called through ctypes on MKL's ``mkl_rt``, which the
+  :mod:`pypardiso` dependency installs) where available: multithreaded, much faster in 3D.
 * ``scipy`` (:func:`scipy.sparse.linalg.splu`, SuperLU) otherwise, with the same answers: the
   same solutions to round-off, and ``inertia`` from a dense LDL^T (:func:`scipy.linalg.ldl`)
   below ``DENSE_INERTIA_LIMIT`` unknowns, else ``None`` (unknown), computed only when asked.
@@ -52,12 +55,13 @@ its own handle, or SuperLU.  They have no inertia (``None``).
 
 Singularity
 -----------
-The matrix is first equilibrated (symmetric: Ruiz scaling ``D A D``, which keeps the inertia;
-unsymmetric: row then column max scaling) so tests are unit independent.  SuperLU raises on an
-exactly zero pivot; a tiny pivot triggers a 1-norm condition estimate and a condition number
-above 1e14 raises :class:`LinearSolverError`.  PARDISO instead perturbs tiny pivots (iparm(14)
-counts them) and returns a huge, wrong solution; when it perturbed any pivot the matrix is
-handed to the SuperLU path, so both backends report a singular matrix the same way.
+The matrix is first equilibrated (symmetric: a Ruiz sweep ``D A D``, which keeps the inertia;
+unsymmetric, and SuperLU always: row then column max scaling) so tests are unit independent.
+SuperLU raises on an exactly zero pivot; a tiny pivot triggers a 1-norm condition estimate and
+a condition number above 1e14 raises :class:`LinearSolverError`.  PARDISO instead perturbs
+tiny pivots (iparm(14) counts them) and returns a huge, wrong solution; when it perturbed any
+pivot the matrix is handed to the SuperLU path, so both backends report a singular matrix the
+same way.
 Non-finite solutions always raise.
 """
 
@@ -149,8 +153,11 @@ def pardiso_available() -> bool:
 
 
 # ``auto``: SuperLU below this many unknowns, PARDISO from it on.  Re-measured for the
-# symmetric LDL^T with a reused analysis (bench/bench_solver.py, microvalve tangents): see
-# the figures there.  Unsymmetric matrices keep the LU threshold measured before.
+# symmetric LDL^T (bench/bench_solver.py, microvalve tangents, 2 cores): PARDISO's numeric
+# factorization under a reused analysis beats SuperLU from ~500 unknowns (plane stress 2159:
+# 0.009 s against 0.017-0.021 s; 3D 8431: 0.11 s against 0.27-0.29 s), but a pattern's first
+# factorization (with the analysis) only from ~8k, and below 2k the whole plane-stress run
+# takes the same time with either.  The old LU rule (20k) stays for unsymmetric matrices.
 PARDISO_MIN_SIZE = 2_000
 PARDISO_MIN_SIZE_UNSYMMETRIC = 20_000
 DENSE_INERTIA_LIMIT = 3000
