@@ -522,8 +522,10 @@ def _finish(result: FitResult, out: Path, plot: bool, kind: str, **kwargs: Any) 
     if plot:
         from lce_cli.post import fit as post
 
-        draw = post.curve_figure if kind == "curve" else post.film_figure
-        result.plots = [draw(result, out, **kwargs)]
+        if kind == "curve":
+            result.plots = [post.curve_figure(result, out, band=curve_band, **kwargs)]
+        else:
+            result.plots = [post.film_figure(result, out, **kwargs)]
     result.record["plots"] = [str(p) for p in result.plots]
     (out / "fit.json").write_text(json.dumps(result.record, indent=1, allow_nan=False) + "\n",
                                   encoding="utf-8")

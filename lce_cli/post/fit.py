@@ -28,10 +28,10 @@ def _command_label(record: dict[str, Any]) -> str:
     return f"case: {record.get('case')}{overrides} · lce {record.get('command')}"
 
 
-def curve_figure(result: Any, out: Path, across: bool = False) -> Path:
-    """The data with the fitted eq. 1 and its 95 % confidence band (paper Fig. 1b)."""
-    from lce_cli.fit import curve_band
-
+def curve_figure(result: Any, out: Path, across: bool = False, *, band: Any) -> Path:
+    """The data with the fitted eq. 1 and its 95 % confidence band (paper Fig. 1b);
+    ``band(result, temperature, across) -> (curve, low, high)`` is the fit's own (passed in:
+    plotting stays at the edge and imports no fitting code)."""
     record = result.record
     temperature = np.asarray(record["data"]["temperature"])
     measured = np.asarray(record["data"]["measured"])
@@ -40,7 +40,7 @@ def curve_figure(result: Any, out: Path, across: bool = False) -> Path:
     grid = np.unique(np.concatenate([np.linspace(low, high, 600),
                                      np.linspace(max(low, p["T_NI"] - 3), min(high, p["T_NI"]),
                                                  200)]))
-    curve, band_low, band_high = curve_band(result, grid, across)
+    curve, band_low, band_high = band(result, grid, across)
     figure = plots._figure(figsize=(6.4, 4.6), layout="constrained")
     axes = figure.add_subplot()
     axes.fill_between(grid, band_low, band_high, color="C0", alpha=0.25, lw=0,
