@@ -286,12 +286,11 @@ def _equilibrate(csr: sp.csr_matrix) -> tuple[sp.csr_matrix, np.ndarray, np.ndar
 
 class _Pattern:
     """A structurally symmetric CSR pattern and what the symmetric route derives from it,
-    computed once: ``rows`` (row of every stored entry), ``transpose`` (index of the (j, i)
-    entry of every (i, j) entry), the upper triangle with every diagonal entry (PARDISO's
-    symmetric storage needs the diagonal even where it is zero) as 1-based int32 arrays with
-    the positions of the stored entries in it, and the PARDISO handle whose symbolic analysis
-    is reused (``handle``, made on first use).  Index arrays are int32 (memory: ~22 bytes per
-    stored entry, 0.1 GB for a 27k-unknown 3D tangent).
+    computed once: ``rows`` (row of every stored entry), the upper triangle with every
+    diagonal entry (PARDISO's symmetric storage needs the diagonal even where it is zero) as
+    1-based int32 arrays with the positions of the stored entries in it, and the PARDISO
+    handle whose symbolic analysis is reused (``handle``, made on first use).  Index arrays
+    are int32 (~18 bytes per stored entry: 23 MB for the 8k-unknown 3D microvalve tangent).
     """
 
     def __init__(self, n: int, indptr: np.ndarray, indices: np.ndarray) -> None:
@@ -303,12 +302,13 @@ class _Pattern:
         self.rows = np.repeat(np.arange(n, dtype=np.int32), counts)
         self.empty_row = bool(np.any(counts == 0))
         self.handle: _Pardiso | None = None
-        self._positions = None
+        index = np.int32 if nnz < 2**31 else np.int64
         positions = sp.csr_matrix((np.arange(1, nnz + 1, dtype=np.float64), self.indices,
                                    self.indptr), shape=(n, n))
         transposed = positions.T.tocsr()
         transposed.sort_indices()
-        self.transpose = (transposed.data - 1).astype(np.int32 if nnz < 2**31 else np.int64)
+        transpose = (transposed.data - 1).astype(index)
+        del positions, transposed
         # upper triangle plus the full diagonal (sorted by row, then column); the source of
         # every entry is its position in the full pattern's data, -1 for an added zero diagonal
         upper = np.flatnonzero(self.indices >= self.rows)
@@ -319,18 +319,20 @@ class _Pattern:
         cols = np.concatenate([self.indices[upper], missing])
         source = np.concatenate([upper, np.full(missing.size, -1)])
         order = np.lexsort((cols, rows))
-        self.upper_source = source[order]
+        source = source[order]
+        self.upper_size = source.size
         self.upper_ia = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=n))]
                                        ).astype(np.int32) + 1
         self.upper_ja = cols[order].astype(np.int32) + 1
         # the stored upper entries in CSR order, their mirrors, rows, columns and slots in
-        # PARDISO's array (None: the array is exactly these entries, the diagonal was complete)
-        present = self.upper_source >= 0
-        self.upper_entries = self.upper_source[present]
+        # PARDISO's array (None: the array is exactly these entries, the diagonal was complete);
+        # only what a factorization needs is kept (~18 bytes per stored entry)
+        present = source >= 0
+        self.upper_entries = source[present].astype(index)
         self.upper_rows = self.rows[self.upper_entries]
         self.upper_cols = self.indices[self.upper_entries]
-        self.upper_slots = None if missing.size == 0 else np.flatnonzero(present)
-        self.upper_mirror = self.transpose[self.upper_entries]
+        self.upper_slots = None if missing.size == 0 else np.flatnonzero(present).astype(index)
+        self.upper_mirror = transpose[self.upper_entries]
 
     @classmethod
     def closure(cls, csr: sp.csr_matrix, other: _Pattern | None = None) -> _Pattern:
@@ -357,11 +359,10 @@ class _Pattern:
         n = self.size
         if csr.shape[0] != n or csr.nnz > self.indices.size:
             return None
-        if self._positions is None:
-            self._positions = sp.csr_matrix((np.arange(1.0, self.indices.size + 1),
-                                             self.indices, self.indptr), shape=(n, n))
+        positions = sp.csr_matrix((np.arange(1.0, self.indices.size + 1), self.indices,
+                                   self.indptr), shape=(n, n))  # not kept: 12 bytes an entry
         ones = sp.csr_matrix((np.ones(csr.nnz), csr.indices, csr.indptr), shape=(n, n))
-        common = self._positions.multiply(ones)
+        common = positions.multiply(ones)
         if common.nnz != csr.nnz:
             return None
         kept = np.zeros(self.indices.size, dtype=bool)
@@ -390,7 +391,7 @@ class _Pattern:
         values *= products
         if self.upper_slots is None:
             return values, asymmetry
-        out = np.zeros(self.upper_source.size)
+        out = np.zeros(self.upper_size)
         out[self.upper_slots] = values
         return out, asymmetry
 
@@ -410,7 +411,7 @@ class _Pattern:
 # entries (their union, if within _UNION_SLACK of its size), so the path's analyses converge
 # to one per symmetry class.
 _MASTERS: list[_Pattern] = []
-_MAX_MASTERS = 12
+_MAX_MASTERS = 8
 _VARIANTS: OrderedDict = OrderedDict()
 _MAX_VARIANTS = 256
 _UNION_SLACK = 0.05
