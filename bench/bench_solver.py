@@ -9,10 +9,11 @@ Rows per matrix and backend:
 
 * ``LU``: the general LU route (row/column equilibration; PARDISO ``mtype 11`` with a fresh
   analysis, or SuperLU), what every factorization was before;
-* ``LDLt new``: PARDISO ``mtype -2`` including the symbolic analysis (phase 11 + 22), the
-  first factorization of a pattern; for SuperLU the symmetric route (symmetric scaling);
-* ``LDLt reused``: the same pattern again with other values (the next Newton iteration or
-  step): phase 22 only;
+* ``sym. new pattern``: the symmetric route, first factorization of a pattern: PARDISO
+  ``mtype -2`` LDL^T including the symbolic analysis (phase 11 + 22); SciPy: SuperLU as on
+  the LU route plus the symmetry test;
+* ``sym. same pattern``: the same pattern again with other values (the next Newton
+  iteration or step): PARDISO's phase 22 only;
 * ``inertia``: ``linear.inertia`` with the pattern's analysis reused (PARDISO) or the dense
   LDL^T (SciPy, at most ``linear.DENSE_INERTIA_LIMIT`` unknowns).
 
@@ -73,13 +74,13 @@ def measure(matrix, other, backend: str, repeat: int) -> list[dict]:
     t_new, ldlt = _best(fresh, repeat)
     t_solve, x = _best(lambda: ldlt(rhs), repeat)
     error = float(np.linalg.norm(x - x_lu) / np.linalg.norm(x_lu))
-    rows.append(dict(route="LDLt new", factor=t_new, solve=t_solve, error=error))
+    rows.append(dict(route="sym. new pattern", factor=t_new, solve=t_solve, error=error))
     ldlt = None
     linear.factorize(other, backend=backend)  # the pattern's analysis is made
     t_reused, ldlt = _best(lambda: linear.factorize(matrix, backend=backend), repeat)
     x = ldlt(rhs)
     error = float(np.linalg.norm(x - x_lu) / np.linalg.norm(x_lu))
-    rows.append(dict(route="LDLt reused", factor=t_reused, solve=t_solve, error=error))
+    rows.append(dict(route="sym. same pattern", factor=t_reused, solve=t_solve, error=error))
     ldlt = None
     if backend == "pardiso" or matrix.shape[0] <= linear.DENSE_INERTIA_LIMIT:
         with linear.preferred_backend(backend):

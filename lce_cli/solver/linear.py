@@ -153,12 +153,14 @@ def pardiso_available() -> bool:
 
 
 # ``auto``: SuperLU below this many unknowns, PARDISO from it on.  Re-measured for the
-# symmetric LDL^T (bench/bench_solver.py, microvalve tangents, 2 cores): PARDISO's numeric
-# factorization under a reused analysis beats SuperLU from ~500 unknowns (plane stress 2159:
-# 0.009 s against 0.017-0.021 s; 3D 8431: 0.11 s against 0.27-0.29 s), but a pattern's first
-# factorization (with the analysis) only from ~8k, and below 2k the whole plane-stress run
-# takes the same time with either.  The old LU rule (20k) stays for unsymmetric matrices.
-PARDISO_MIN_SIZE = 2_000
+# symmetric LDL^T (bench/bench_solver.py, microvalve tangents, 2 cores, load ~1.5): a numeric
+# factorization under a reused analysis beats SuperLU at every size measured (plane stress 567:
+# 0.0006 s against 0.0017 s; 2159: 0.0029 against 0.0069; 3D 8431: 0.042 against 0.27; 27k:
+# 0.27 against 2.5), a pattern's first one (with the analysis) only from ~8k (2159: 0.013
+# against 0.007).  Along a path a pattern is factorized ~15 times (298 reuses for 20 analyses in
+# the 3D microvalve), so PARDISO pays from ~1k; below, whole runs take the same time with
+# either.  The LU rule measured before (20k) stays for unsymmetric matrices.
+PARDISO_MIN_SIZE = 1_000
 PARDISO_MIN_SIZE_UNSYMMETRIC = 20_000
 DENSE_INERTIA_LIMIT = 3000
 STATS = {"factorizations": 0, "factor_seconds": 0.0, "solves": 0, "solve_seconds": 0.0,
