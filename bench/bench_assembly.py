@@ -8,6 +8,11 @@ each available linear solver (pardiso, SciPy SuperLU), and reports peak memory (
 for the Python/NumPy allocations of one residual + tangent assembly, ru_maxrss for the whole
 process) and the BLAS kernel in use.
 
+The tangent is symmetric, so ``factor`` is the symmetric route: with PARDISO the LDL^T
+under the analysis the Newton step's factorization made (the pattern is the same), i.e. what
+every Newton iteration after a pattern's first costs; bench/bench_solver.py separates the
+first factorization and the general LU.
+
 Each (size, solver) runs in its own subprocess, so ru_maxrss belongs to that row alone.
 SuperLU is skipped where one factorization is predicted (power law fitted to the smaller sizes
 measured in this run) to exceed ``--superlu-limit`` seconds; the output says so.
