@@ -161,7 +161,7 @@ class InertiaWatch:
 
     def __call__(self, s: float, state: np.ndarray) -> int | None:
         counts = self._inertia(self._tangent_of(state, s))
-        if counts is None:
+        if counts is None or counts[2] > 0:  # no LDL^T, or perturbed pivots: count untrusted
             self.counts.append((s, None))
             return None
         if self.reference is None:

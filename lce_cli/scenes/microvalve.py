@@ -478,6 +478,9 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
         quantities["T_critical_error_estimate"] = abs(
             fine["T_critical"] - coarse["T_critical"]) / (ratio**ORDER_GRADED - 1.0)
     scene.info["problems"] += fine["problems"]
+    from lce_cli.solver import linear
+
+    linear.clear_cache()  # the coarse mesh's symbolic analyses are not used again
     # a resumed run starts after this stage: its results and the mode (as the state)
     mode = fine["mode"] if fine["mode"] is not None else np.zeros(1)
     recorder.checkpoint("critical", 0, fine["s_critical"] if label else 1.0, mode, 0.0, {
