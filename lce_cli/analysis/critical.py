@@ -94,7 +94,7 @@ class PathStability:
     ``path``: the problem solved along the path (the fully symmetric class), with
     ``initial_state()``.  ``views``: ``{label: view}`` where ``view.stability_tangent(state,
     s)`` / ``view.stability_mass()`` give class ``label``'s pencil at a path state (e.g. a
-    :class:`~lce_cli.scenes.base.SubspacePath`; a view without them is its own tangent and
+    :class:`SubspacePath`; a view without them is its own tangent and
     mass, as the fundamental class, ``path`` itself).
     ``solve(state, s_from, s_to)`` advances the path (load control with cut-back).
     """
@@ -274,24 +274,42 @@ def class_stage(path, class_problems: dict[str, Any], solvers, keep_path: bool =
                          lambda view, x, s: linear_buckling(view, x, s).load_parameter)
 
 
-class ClassView:
-    """A parity class seen from the path: the path problem's residual, tangent and load
-    derivative (what linearised buckling's prestress needs) with the class problem's pencil
-    at the same full state."""
+class SubspacePath:
+    """A fundamental path solved on a reduced problem, with stability posed elsewhere.
 
-    def __init__(self, path, stability_problem):
-        self.path_problem, self.stability_problem = path, stability_problem
+    The perfect structure's path keeps a symmetry its buckling mode breaks; solving the path
+    on the subspace that keeps it (a symmetric half, an x-invariant column) means Newton cannot
+    drift into the mode through round-off.  Stability is the spectrum of another problem on
+    the same mesh (the antisymmetric half, the periodic cell) at the same full state:
+    ``residual``/``tangent``/``load_derivative``/``mass`` are the path problem's,
+    ``stability_tangent``/``stability_mass`` the other's (the solver's optional hooks).
+    ``to_full(state, s)`` maps a path state to the full dof vector of the stability problem.
+    """
+
+    def __init__(self, path, stability,
+                 to_full: Callable[[np.ndarray, float], np.ndarray] | None = None):
+        self.path_problem, self.stability_problem = path, stability
+        self.to_full = to_full or path.full_state
         self.size = path.size
-        self.residual, self.tangent = path.residual, path.tangent
-        self.load_derivative, self.mass = path.load_derivative, path.mass
+        self.residual = path.residual
+        self.tangent = path.tangent
+        self.load_derivative = path.load_derivative
+        self.mass = path.mass
         self.initial_state = path.initial_state
+        if callable(getattr(path, "norm", None)):
+            # the path problem's own (force-scaled) norm: Newton's tolerances on the subspace
+            # are then relative to the structure's forces, as on the full problem
+            self.norm = path.norm
 
-    def stability_tangent(self, state, load_parameter):
-        return self.stability_problem.tangent_at_full(
-            self.path_problem.full_state(state, load_parameter), load_parameter)
+    def stability_tangent(self, state: np.ndarray, load_parameter: float):
+        return self.stability_problem.tangent_at_full(self.to_full(state, load_parameter),
+                                                      load_parameter)
 
     def stability_mass(self):
         return self.stability_problem.mass()
+
+
+ClassView = SubspacePath  # a parity class seen from the path (same mesh: to_full is full_state)
 
 
 def class_table(result: CriticalResult, temperature_at: Callable[[float], float]) -> dict:

@@ -8,6 +8,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from lce_cli.analysis.critical import SubspacePath  # noqa: F401 (re-export)
 from lce_cli.analysis.path import newton_options  # noqa: F401 (re-export)
 from lce_cli.material.thermo import ThermalLoad
 from lce_cli.model import FEProblem
@@ -32,41 +33,6 @@ class SceneResult:
     units: dict[str, str]
     reference: dict[str, float] = field(default_factory=dict)
     extra: dict = field(default_factory=dict)
-
-
-class SubspacePath:
-    """A fundamental path solved on a reduced problem, with stability posed elsewhere.
-
-    The perfect structure's path keeps a symmetry its buckling mode breaks; solving the path
-    on the subspace that keeps it (a symmetric half, an x-invariant column) means Newton cannot
-    drift into the mode through round-off.  Stability is the spectrum of another problem on
-    the same mesh (the antisymmetric half, the periodic cell) at the same full state:
-    ``residual``/``tangent``/``load_derivative``/``mass`` are the path problem's,
-    ``stability_tangent``/``stability_mass`` the other's (the solver's optional hooks).
-    ``to_full(state, s)`` maps a path state to the full dof vector of the stability problem.
-    """
-
-    def __init__(self, path: FEProblem, stability: FEProblem,
-                 to_full: Callable[[np.ndarray, float], np.ndarray] | None = None):
-        self.path_problem, self.stability_problem = path, stability
-        self.to_full = to_full or path.full_state
-        self.size = path.size
-        self.residual = path.residual
-        self.tangent = path.tangent
-        self.load_derivative = path.load_derivative
-        self.mass = path.mass
-        self.initial_state = path.initial_state
-        if callable(getattr(path, "norm", None)):
-            # the path problem's own (force-scaled) norm: Newton's tolerances on the subspace
-            # are then relative to the structure's forces, as on the full problem
-            self.norm = path.norm
-
-    def stability_tangent(self, state: np.ndarray, load_parameter: float):
-        return self.stability_problem.tangent_at_full(self.to_full(state, load_parameter),
-                                                      load_parameter)
-
-    def stability_mass(self):
-        return self.stability_problem.mass()
 
 
 def shear_modulus(E: float, nu: float) -> float:
@@ -105,27 +71,6 @@ def dofs_at(problem: FEProblem, predicate: Callable[[np.ndarray], np.ndarray],
     return (assembler.dim * nodes[:, None] + np.asarray(components)[None, :]).ravel()
 
 
-
-
-GROWTH_FACTOR = 1.5  # load_control's step growth after a quick convergence (passed explicitly,
-QUICK_ITERATIONS = 4  # so a checkpoint's next step size is the one load_control would take)
-
-
-def next_step_size(info: dict, initial_step: float, max_step: float) -> float:
-    """The step load control takes after the converged point ``info`` reports (its
-    ``step_size`` and ``iterations``): grown by ``GROWTH_FACTOR`` up to ``max_step`` after at
-    most ``QUICK_ITERATIONS`` Newton iterations, else the same; ``initial_step`` after the
-    start point.  (A step shortened to land on the segment's end does not grow, but it ends
-    the segment: the next one starts from its own initial step.)  A load control that reports
-    the step it takes next (``info["next_step"]``) is taken at its word."""
-    if info.get("next_step") is not None:
-        return float(info["next_step"])
-    this = float(info.get("step_size") or 0.0)
-    if this <= 0.0:
-        return float(initial_step)
-    if int(info.get("iterations", QUICK_ITERATIONS + 1)) <= QUICK_ITERATIONS:
-        return float(min(this * GROWTH_FACTOR, max_step))
-    return this
 
 
 def record_and_checkpoint(recorder, record: Callable, stage: str, step: int, s: float,
@@ -170,13 +115,13 @@ def checkpointed_load_control(problem, state: np.ndarray, s_start: float, s_end:
             return
         if monitor is not None:
             monitor(step_offset + step, s, x, info)
+        # load control reports the step it takes next; after the start point, the first one
         record_and_checkpoint(recorder, record, stage, step_offset + step, s, x,
-                              next_step_size(info, initial_step, max_step),
+                              info.get("next_step") or initial_step,
                               data() if callable(data) else dict(data or {}), info)
 
     return load_control(problem, state, s_start, s_end, initial_step=initial_step,
-                        max_step=max_step, callback=callback, growth_factor=GROWTH_FACTOR,
-                        quick_iterations=QUICK_ITERATIONS, **options)
+                        max_step=max_step, callback=callback, **options)
 
 
 def follow_heating(scene: Scene, case, recorder, quantities: Callable[[np.ndarray, float], dict],

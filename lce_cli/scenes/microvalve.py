@@ -377,11 +377,11 @@ def stress_extremes(problem: FEProblem, full: np.ndarray, load_parameter: float)
             "min_axial_stress": float(sigma[0, 0].min())}
 
 
-def _contact_length(case, walls, full, s, model: BeamModel) -> float:
+def _contact_length(case, stats: list[dict], model: BeamModel) -> float:
     """Extent D of the contact along the beam, on the finely sampled reference surface: the
     model's contact measure, mirrored about mid-span if the model is the half length, and in
     3D divided by the height the model covers (the mean over z)."""
-    measure = sum(w.statistics(full, s)["contact_measure"] for w in walls)
+    measure = sum(st["contact_measure"] for st in stats)
     factor = 2.0 if "midspan" in model.names else 1.0
     if case.model != "3d":
         return factor * measure
@@ -754,7 +754,7 @@ def path_values(case, problem: FEProblem, walls, post: PostBuckling, full: np.nd
             (st["max_penetration_at_penalty_points"] for st in stats), default=0.0),
         "max_contact_pressure": max((st["max_contact_pressure"] for st in stats), default=0.0),
         "contact_force": sum(st["contact_force"] for st in stats),
-        "contact_length": _contact_length(case, walls, full, s, post.perfect),
+        "contact_length": _contact_length(case, stats, post.perfect),
     }
     values.update(stress_extremes(problem, full, s))
     return values
