@@ -121,4 +121,9 @@ def case_warnings(raw: Mapping[str, Any], case: Any) -> list[str]:
             f"lce.T_NI: {lce.T_NI:.4g} °C is below temperature.reference "
             f"({temperature.reference:.4g} °C): the LCE starts isotropic (r = 1) and only "
             "cooling below T_NI changes it")
+    elif temperature.final > lce.T_NI:
+        warnings.append(
+            f"temperature.final: {temperature.final:.4g} °C is above lce.T_NI "
+            f"({lce.T_NI:.4g} °C): eq. 1 gives r = 1 there, nothing changes past T_NI, and the "
+            f"path ends at {lce.T_NI:.4g} °C (T_final in the summary)")
     return warnings

@@ -668,3 +668,12 @@ def test_a_long_run_warns(monkeypatch):
 @pytest.mark.parametrize("value", ["1e-12", "0.5 nm", "1e-10 m"])
 def test_lengths_below_a_nanometre_are_refused(value):
     assert "below 1 nm" in case_error({"scene": "cuboid"}, [f"geometry.size={value}"])
+
+
+def test_final_above_T_NI_warns_that_the_path_ends_at_T_NI():
+    from lce_cli.config import load_case
+
+    case = load_case("cases/microvalve.yaml", ["temperature.final=90"])
+    assert any("temperature.final" in w and "ends at 80.5" in w for w in case.warnings)
+    assert not any("temperature.final" in w
+                   for w in load_case("cases/microvalve.yaml").warnings)
