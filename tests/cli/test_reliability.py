@@ -182,7 +182,7 @@ def _wait_for_steps(out: Path, count: int, timeout: float = 60.0) -> None:
         try:
             if len(read_results(out).steps) >= count:
                 return
-        except (OSError, KeyError, ValueError):
+        except (OSError, KeyError, ValueError, RuntimeError):  # a file being written
             pass
         time.sleep(0.1)
     raise AssertionError(f"{out} never reached {count} steps")

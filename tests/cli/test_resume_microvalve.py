@@ -35,7 +35,7 @@ def _command(out: Path, *extra: str) -> list[str]:
 def _steps(out: Path) -> int:
     try:
         return len(read_results(out).steps)
-    except (OSError, KeyError, ValueError):
+    except (OSError, KeyError, ValueError, RuntimeError):  # a file being written
         return 0
 
 
