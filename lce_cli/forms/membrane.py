@@ -5,9 +5,10 @@ stiffness E_f h^3 / 12 is ~1e-4 of the plate's about the film, but its membrane 
 E_f h is ~37x the plate's, so the film enters through its membrane energy only, on the plate's
 top face: no elements 360x thinner than the plate, no conditioning trouble, and the same dofs.
 
-Weak form (derived once).  On a reference facet set Gamma_0 lying in a coordinate plane (the
-normal along axis ``normal_axis``; alpha, beta = the two in-plane axes), the film's surface
-deformation gradient is the 3x2 matrix F_s = dx/dX_alpha = I_{i alpha} + u_i,alpha (tangential
+Weak form (derived once).  On a reference facet set Gamma_0 (in a coordinate plane with the
+normal along axis ``normal_axis``, alpha, beta = the two in-plane axes; or any facets, each
+with its own tangent frame t_alpha, see :class:`MembraneFilm`), the film's surface
+deformation gradient is the 3x2 matrix F_s = dx/dX_alpha = t_{i alpha} + u_i,alpha (tangential
 derivatives of the solid's displacement, continuous across the Q2 elements), its Green strain
 E = (F_s^T F_s - I)/2 (2x2) and its energy per reference area (plane stress)
 
@@ -43,14 +44,23 @@ class MembraneFilm:
     Parameters
     ----------
     basis: the assembler's scalar Q2 ``CellBasis`` (dof = dim * node + component).
-    facets: boundary facet indices (all in one coordinate plane) or a predicate for
+    facets: boundary facet indices or a predicate for
         ``mesh.facets_satisfying(..., boundaries_only=True)``.
     thickness, youngs_modulus, poisson_ratio: the film (m, Pa, -).
-    normal_axis: the reference normal of the facets (2: a top face z = const).
+    normal_axis: the reference normal of the facets (2: a top face z = const), which must
+        then lie in planes normal to that axis; ``None``: any facets (a curved or tilted
+        surface), each with the tangent frame of its own outward normal.
+
+    Frames.  The surface gradient is F_s = F T with T = [t_1, t_2] an orthonormal tangent
+    frame of the reference facet at each point, so E = (F_s^T F_s - I)/2 is the Green strain
+    in that frame.  The isotropic energy depends on tr E and E:E only, which no in-plane
+    rotation of the frame changes, so frames that differ from facet to facet (a faceted
+    curved surface) give one consistent membrane; for ``normal_axis`` the frame is the two
+    remaining coordinate axes (t_alpha = e_axes[alpha]), as before.
     """
 
     def __init__(self, basis: CellBasis, facets, thickness: float, youngs_modulus: float,
-                 poisson_ratio: float, normal_axis: int = 2, intorder: int = 4):
+                 poisson_ratio: float, normal_axis: int | None = 2, intorder: int = 4):
         mesh = basis.mesh
         self.dim = mesh.dim()
         if self.dim != 3:
@@ -64,25 +74,34 @@ class MembraneFilm:
         E, nu = float(youngs_modulus), float(poisson_ratio)
         self.lame = E * nu / (1.0 - nu**2)  # plane-stress Lambda
         self.shear = E / (2.0 * (1.0 + nu))
-        self.axes = [a for a in range(3) if a != normal_axis]
         self.n_u = 3 * basis.N
         fb = FacetBasis(mesh, basis.elem, facets=self.facets, intorder=intorder, dofs=basis.dofs)
         self.weights = np.asarray(fb.dx)  # (f, q)
         values = np.array([np.asarray(phi[0]) for phi in fb.basis])  # (a, f, q)
         grads = np.array([np.asarray(phi[0].grad) for phi in fb.basis])  # (a, 3, f, q)
-        normal_X = np.asarray(fb.global_coordinates())[normal_axis]
-        # facets in several parallel planes are allowed; a tilted facet is not
-        extent = np.ptp(np.asarray(fb.global_coordinates()), axis=(1, 2)).max()
-        if np.any(np.ptp(normal_X, axis=1) > 1e-9 * extent):
-            raise ValueError("membrane facets must lie in planes normal to normal_axis")
+        if normal_axis is None:
+            from lce_cli.forms.pressure import tangent_frame
+
+            frame = tangent_frame(np.asarray(fb.normals))  # (2, 3, f, q)
+        else:
+            normal_X = np.asarray(fb.global_coordinates())[normal_axis]
+            # facets in several parallel planes are allowed; a tilted facet is not
+            extent = np.ptp(np.asarray(fb.global_coordinates()), axis=(1, 2)).max()
+            if np.any(np.ptp(normal_X, axis=1) > 1e-9 * extent):
+                raise ValueError("membrane facets must lie in planes normal to normal_axis")
+            axes = [a for a in range(3) if a != normal_axis]
+            frame = np.zeros((2, 3) + self.weights.shape)
+            for column, axis in enumerate(axes):
+                frame[column, axis] = 1.0
+        self.frame = frame  # (alpha, i, f, q): t_alpha
         # the nodes of each facet: those whose shape function does not vanish on it
         weight = np.abs(values).sum(axis=2)  # (a, f)
         count = int(np.count_nonzero(weight[:, 0] > 1e-10 * weight[:, 0].max()))
         local = np.argsort(-weight, axis=0, kind="stable")[:count]  # (n, f)
         f_index = np.arange(self.facets.size)[None, :]
         self.values = values[local, f_index]  # (n, f, q)
-        self.tangential = grads[local, :, f_index][:, :, self.axes]  # (n, f, 2, q) -> fix axes
-        self.tangential = np.moveaxis(self.tangential, 2, 1)  # (n, 2, f, q)
+        # tangential derivatives grad N . t_alpha (n, 2, f, q)
+        self.tangential = np.einsum("nfjq,ajfq->nafq", grads[local, :, f_index], frame)
         self.dofs = fb.element_dofs[local, f_index]  # (n, f) scalar node numbers
         self.n_nodes = count
         self.X = np.asarray(fb.global_coordinates())  # (3, f, q)
@@ -92,9 +111,7 @@ class MembraneFilm:
         """F_s (3, 2, f, q) = I_{i alpha} + u_i,alpha at the facet points."""
         u = np.asarray(u_full)[: self.n_u].reshape(-1, 3)[self.dofs]  # (n, f, 3)
         F = np.einsum("nfi,nafq->iafq", u, self.tangential)
-        for column, axis in enumerate(self.axes):
-            F[axis, column] += 1.0
-        return F
+        return F + np.moveaxis(self.frame, 0, 1)  # + t_alpha (the reference tangents)
 
     def green_strain(self, u_full: np.ndarray) -> np.ndarray:
         F = self.surface_gradient(u_full)
