@@ -266,6 +266,17 @@ def _log_warning(message: str) -> None:
     logging.getLogger("lce_cli").warning(message)
 
 
+def _solver_counts(start: dict | None = None) -> dict[str, int]:
+    """Factorizations, linear solves and inertia counts of the run (the sparse solver's
+    counters since ``start``): what a speed figure is made of besides seconds."""
+    from lce_cli.solver import linear
+
+    stats = getattr(linear, "STATS", None) or {}
+    start = start or {}
+    return {name: int(stats.get(name, 0) - start.get(name, 0))
+            for name in ("factorizations", "solves", "inertias")}
+
+
 def _solve_seconds() -> float | None:
     from lce_cli.solver import linear
 
@@ -397,15 +408,18 @@ def _run_scene(case: Any, out: Path, source: str | None, overrides: Any, quiet: 
     from lce_cli.results import ResultsWriter, read_summary, write_summary, write_xdmf
     from lce_cli.results.folder import OutputFolderError
     from lce_cli.scenes import get_scene
+    from lce_cli.solver import linear
     from lce_cli.solver.linear import preferred_backend as linear_backend
 
+    counts_start = dict(getattr(linear, "STATS", {}))
     for message in case.warnings:
         warn(message)
     scene_module = get_scene(case.scene)
     scene = scene_module.build(case)
     problem = scene.problem
     mesh_info = {"cells": int(problem.assembler.n_elements), "dofs": int(problem.size),
-                 "element": "Q2/P1disc" if problem.assembler.pressure_per_element else "Q2",
+                 "element": getattr(problem.assembler, "element_name", None)
+                 or ("Q2/P1disc" if problem.assembler.pressure_per_element else "Q2"),
                  "model": case.model, **scene.info.get("mesh", {})}
     provenance = {"case_file": source, "overrides": [str(o) for o in overrides or []]
                   if not isinstance(overrides, dict) else overrides,
@@ -452,7 +466,7 @@ def _run_scene(case: Any, out: Path, source: str | None, overrides: Any, quiet: 
     assembly = sum(p.timing["assembly"] for p in scene.info.get("problems", [problem]))
     timing = {"total": total, "assembly": assembly,
               "solve": (solve_seconds - solve_start) if solve_seconds is not None
-              else total - assembly}
+              else total - assembly, **_solver_counts(counts_start)}
     common = dict(**base, timing=timing)
     provenance["warnings"] = messages
     partial = dict(quantities=dict(recorder.quantities), units=dict(recorder.units),

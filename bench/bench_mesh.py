@@ -1,0 +1,117 @@
+"""A user's tetrahedral model end to end: `lce run` on the gmsh microvalve at growing sizes.
+
+What a user runs, timed as the whole command (start-up, meshing the .geo, the critical point
+over the model, post-buckling, contact, XDMF; plots off), with GNU time's peak memory:
+
+    python bench/bench_mesh.py [--sizes 0.3,0.2,0.125] [--steps 20]
+
+Each size h (mm, the element size along the beam; h/3 at the clamps) meshes
+cases/mesh_microvalve_tet.geo with gmsh, writes a case beside it (cases/mesh_microvalve_tet.yaml
+with that mesh and ``temperature.steps``) and runs ``lce run CASE -o OUT --set
+output.plots=false`` once.  Printed per row: unknowns, tetrahedra, recorded steps,
+factorizations and linear solves (the summary's timing), wall time, peak resident memory, the
+summary's split of the time (assembly, solve), T_critical and T_first_contact.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+GEO = ROOT / "cases" / "mesh_microvalve_tet.geo"
+CASE = ROOT / "cases" / "mesh_microvalve_tet.yaml"
+
+
+def mesh(size_mm: float, folder: Path) -> Path:
+    """The tetrahedral beam at element size ``size_mm`` (gmsh's parser variable h)."""
+    import gmsh
+
+    target = folder / f"beam_h{size_mm:g}.msh"
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.parser.setNumber("h", [size_mm])
+        gmsh.merge(str(GEO))  # merge, not open: open clears the parser's variables
+        gmsh.model.mesh.generate(3)
+        gmsh.write(str(target))
+    finally:
+        gmsh.finalize()
+    return target
+
+
+def recorded_steps(out: Path) -> int:
+    """Steps written to results.h5's path group."""
+    import h5py
+
+    with h5py.File(out / "results.h5", "r") as results:
+        return int(results["path/temperature"].shape[0]) if "path/temperature" in results else 0
+
+
+def run(size_mm: float, steps: int, folder: Path) -> dict:
+    case = yaml.safe_load(CASE.read_text())
+    case["geometry"]["mesh"] = str(mesh(size_mm, folder))
+    case["temperature"]["steps"] = steps
+    case_file = folder / f"case_h{size_mm:g}.yaml"
+    case_file.write_text(yaml.safe_dump(case))
+    out = folder / f"out_h{size_mm:g}"
+    lce = Path(sys.executable).with_name("lce")
+    command = ["/usr/bin/time", "-v", str(lce), "run", str(case_file), "-o", str(out),
+               "--set", "output.plots=false"]
+    done = subprocess.run(command, capture_output=True, text=True)
+    report = done.stderr
+    wall = re.search(r"Elapsed \(wall clock\) time \(h:mm:ss or m:ss\): (\S+)", report)
+    rss = re.search(r"Maximum resident set size \(kbytes\): (\d+)", report)
+    seconds = sum(float(part) * 60**i for i, part in
+                  enumerate(reversed(wall.group(1).split(":")))) if wall else float("nan")
+    row = {"h": size_mm, "exit": done.returncode, "seconds": seconds,
+           "peak_MB": int(rss.group(1)) / 1024 if rss else float("nan")}
+    summary_file = out / "summary.json"
+    if summary_file.exists():
+        summary = json.loads(summary_file.read_text())
+        quantities = summary.get("quantities", {})
+        row.update(dofs=summary["mesh"]["dofs"], cells=summary["mesh"]["cells"],
+                   status=summary.get("status"), assembly=summary["timing"].get("assembly"),
+                   solve=summary["timing"].get("solve"),
+                   T_critical=quantities.get("T_critical"),
+                   T_first_contact=quantities.get("T_first_contact"))
+        row["steps"] = recorded_steps(out)
+        row["factorizations"] = summary["timing"].get("factorizations")
+        row["solves"] = summary["timing"].get("solves")
+    if done.returncode:
+        row["error"] = done.stderr.strip().splitlines()[-25:-23]
+    return row
+
+
+def main(argv=None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--sizes", default="0.3,0.2,0.125",
+                        help="element sizes along the beam in mm (0.125: about 100k unknowns)")
+    parser.add_argument("--steps", type=int, default=20, help="temperature.steps")
+    args = parser.parse_args(argv)
+    print(f"{'h mm':>6} {'dofs':>7} {'tets':>6} {'steps':>5} {'factor':>6} {'solves':>6} "
+          f"{'wall s':>7} {'peak MB':>8} {'assembly':>8} {'solve':>7}  T_critical  "
+          "T_first_contact  status")
+    with tempfile.TemporaryDirectory() as scratch:
+        for size in (float(v) for v in args.sizes.split(",")):
+            row = run(size, args.steps, Path(scratch))
+            print(f"{row['h']:>6g} {row.get('dofs', 0):>7} {row.get('cells', 0):>6} "
+                  f"{row.get('steps', 0):>5} {row.get('factorizations', 0):>6} "
+                  f"{row.get('solves', 0):>6} {row['seconds']:>7.1f} {row['peak_MB']:>8.0f} "
+                  f"{row.get('assembly') or 0:>8.1f} {row.get('solve') or 0:>7.1f}  "
+                  f"{row.get('T_critical')!s:>10}  {row.get('T_first_contact')!s:>15}  "
+                  f"{row.get('status', 'exit ' + str(row['exit']))}", flush=True)
+            if "error" in row:
+                print("        ", " | ".join(row["error"]))
+
+
+if __name__ == "__main__":
+    main()
