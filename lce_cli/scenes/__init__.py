@@ -15,6 +15,7 @@ SCENE_MODULES = {
     "microvalve": "lce_cli.scenes.microvalve",
     "wrinkling": "lce_cli.scenes.wrinkling",
     "bilayer": "lce_cli.scenes.bilayer",
+    "mesh": "lce_cli.scenes.mesh",
 }
 
 
