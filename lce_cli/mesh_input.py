@@ -186,6 +186,8 @@ def describe_mesh(path: Path | str) -> MeshDescription:
     modification time: ``lce run`` checks the case more than once before the scene reads it.
     """
     source = Path(path)
+    if not source.is_file():
+        _read_meshio(source)  # raises the reason: not found, a directory
     stat = source.stat()
     key = (str(source.resolve()), stat.st_size, stat.st_mtime_ns)
     if key not in _DESCRIPTIONS:

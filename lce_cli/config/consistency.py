@@ -82,6 +82,8 @@ def check_case(case: Any) -> None:
                 f"at {vanishing:.4g} °C, before temperature.final ({temperature.final:.4g} °C), "
                 f"with beta = {lce.beta:g}; use convention: multiplicative (always positive), a "
                 "smaller lce.beta or a lower temperature.final", "lce.convention")
+    for name, material in (getattr(case, "materials", None) or {}).items():
+        _check_material_curve(name, material, lce, temperature)
     film = getattr(case, "film", None)
     substrate = getattr(case, "substrate", None)
     if case.scene == "wrinkling" and substrate is not None and not substrate.ratio > 1.0:
@@ -94,6 +96,31 @@ def check_case(case: Any) -> None:
             raise _fail(f"{film.thickness!r} m is not thinner than the LCE plate "
                         f"(geometry.thickness {thickness!r} m); the film is a thin layer on the "
                         "plate", "film.thickness")
+
+
+def _check_material_curve(name: str, material: Any, lce: Any, temperature: Any) -> None:
+    """Scene mesh: an lce material with its own eq. 1 curve gets the checks of the lce
+    section's (T_NI > 0, an additive stretch that stays positive)."""
+    if material.type != "lce":
+        return
+
+    def own(key: str) -> Any:
+        value = getattr(material, key)
+        return getattr(lce, key) if value is None else value
+
+    T_NI = own("T_NI")
+    if not T_NI > 0.0:
+        raise _fail(f"{T_NI!r} °C: eq. 1 divides by T_NI; give T_NI > 0 °C",
+                    f"materials.{name}.T_NI")
+    if own("convention") == "additive":
+        vanishing = additive_vanishing_temperature(own("alpha"), own("beta"), T_NI,
+                                                   temperature.reference, temperature.final)
+        if vanishing is not None:
+            raise _fail(
+                f"'additive': the stretch along the director, 1 + r(T) - r(T_ref), reaches zero "
+                f"at {vanishing:.4g} °C, before temperature.final ({temperature.final:.4g} °C); "
+                "use convention: multiplicative, a smaller beta or a lower temperature.final",
+                f"materials.{name}.convention")
 
 
 def _bare_number(value: Any) -> bool:

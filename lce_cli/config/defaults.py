@@ -46,6 +46,8 @@ SCENE_DEFAULTS: dict[str, dict[str, Any]] = {
         # the plate-like mesh factorizes 2-7x faster with PARDISO (lce_cli.solver.linear)
         "analysis": {"rtol": 1e-5, "linear_solver": "pardiso"},
     },
+    # the user's own mesh: every default is the schema's (the microvalve-like LCE and heating)
+    "mesh": {},
 }
 
 # Sections that only make sense for some scenes; giving them elsewhere is an error, not ignored.

@@ -220,18 +220,40 @@ def _read_yaml(path: Path, label: str) -> Any:
 
 
 def _section_model(case_class: type[BaseModel], path: tuple[Any, ...]) -> type[BaseModel] | None:
-    """The pydantic model that validates the section at ``path`` (None if it is not a model)."""
+    """The pydantic model that validates the section at ``path`` (None if it is not a model).
+
+    A mapping or list of sections (scene mesh's ``materials.beam``, ``walls[0]``) is walked
+    through its key or index to the section's model.
+    """
     model: type[BaseModel] = case_class
+    annotation: Any = None  # set while inside a mapping or list of sections
     for part in path:
-        if not isinstance(part, str) or part not in model.model_fields:
+        if annotation is not None:  # part is the container's key or index
+            annotation = _container_item(annotation)
+        elif isinstance(part, str) and part in model.model_fields:
+            annotation = model.model_fields[part].annotation
+        else:
             return None
-        annotation = model.model_fields[part].annotation
+        if _container_item(annotation) is not None:
+            continue
         candidates = typing.get_args(annotation) or (annotation,)
         models = [c for c in candidates if isinstance(c, type) and issubclass(c, BaseModel)]
         if not models:
             return None
-        model = models[0]
-    return model
+        model, annotation = models[0], None
+    return model if annotation is None else None
+
+
+def _container_item(annotation: Any) -> Any:
+    """The item type of ``dict[str, X]`` or ``list[X]`` (Annotated unwrapped), else None."""
+    while typing.get_origin(annotation) is typing.Annotated:
+        annotation = typing.get_args(annotation)[0]
+    origin = typing.get_origin(annotation)
+    if origin is dict:
+        return typing.get_args(annotation)[1]
+    if origin is list:
+        return typing.get_args(annotation)[0]
+    return None
 
 
 def _dotted(loc: Iterable[Any]) -> str:
@@ -252,12 +274,17 @@ def _from_validation_error(error: ValidationError, case_class: type[Case], scene
         if "key" in context:
             loc = (*loc, context["key"])
         return CaseError(str(context["message"]), key=_dotted(loc))
+    if kind == "extra_forbidden" and loc[:1] == ("contact",) and scene == "mesh":
+        return CaseError("not used by scene 'mesh': its rigid walls are the walls list, "
+                         "walls: [{point, normal, penalty, surface}]; remove the contact section",
+                         key=_dotted(loc))
     if kind == "extra_forbidden" and loc[:1] == ("contact",) and scene != "microvalve":
         return CaseError(f"not used by scene '{scene}': it has no walls (only the microvalve "
                          "has contact); remove the contact section", key=_dotted(loc))
     if kind == "extra_forbidden":
         parent = _section_model(case_class, loc[:-1])
-        allowed = list(parent.model_fields) if parent else []
+        hidden = getattr(parent, "hidden_keys", ()) if parent else ()
+        allowed = [key for key in parent.model_fields if key not in hidden] if parent else []
         where = f"in {_dotted(loc[:-1])}" if loc[:-1] else "at the top level"
         return CaseError(
             f"unknown key;{suggest(loc[-1], allowed)} allowed {where}: {', '.join(allowed)}",
@@ -267,6 +294,9 @@ def _from_validation_error(error: ValidationError, case_class: type[Case], scene
         return CaseError(f"{show(given)} is not a finite number (YAML reads .nan, .inf and "
                          "numbers beyond 1.8e308 such as 1e400 as NaN or infinity); give a "
                          "finite value", key=_dotted(loc))
+    if kind == "missing" and scene == "mesh" and loc in (("geometry",), ("geometry", "mesh")):
+        return CaseError("required key is missing; give the mesh file, e.g. geometry: "
+                         "{mesh: valve.msh, unit: mm}", key=_dotted(loc))
     if kind == "missing":
         return CaseError("required key is missing", key=_dotted(loc))
     if kind == "literal_error":
@@ -303,11 +333,20 @@ def _check_scene(data: Mapping[str, Any]) -> str:
         )
     for section, scenes in SCENE_ONLY_SECTIONS.items():
         if data.get(section) is not None and scene not in scenes:
+            hint = MESH_SCENE_HINTS.get(section, "") if scene == "mesh" else ""
             raise CaseError(
-                f"not used by scene '{scene}' (only by {', '.join(scenes)}); remove it",
+                f"not used by scene '{scene}' (only by {', '.join(scenes)}){hint}; remove it",
                 key=section,
             )
     return scene
+
+
+# What scene mesh uses instead of the built-in scenes' sections
+MESH_SCENE_HINTS = {
+    "film": ": films on tagged surfaces are films: {surface: {thickness, E, nu}}",
+    "substrate": ": the mesh's volume regions are the solids (materials: {region: ...})",
+    "clamp": ": clamps are boundary conditions, boundaries: {surface: clamp}",
+}
 
 
 def load_case(source: str | Path | Mapping[str, Any], overrides: Overrides = None) -> Case:
@@ -331,16 +370,23 @@ def load_case(source: str | Path | Mapping[str, Any], overrides: Overrides = Non
             file=label,
         )
     user = deep_merge(data, parse_overrides(overrides))
+    # relative file names in a case (scene mesh's geometry.mesh) are relative to its folder
+    case_dir = Path(label).resolve().parent if label is not None else Path.cwd()
     try:
         scene = _check_scene(user)
         case_class = CASE_CLASSES[scene]
         try:
-            case = case_class.model_validate(deep_merge(SCENE_DEFAULTS[scene], user))
+            case = case_class.model_validate(deep_merge(SCENE_DEFAULTS[scene], user),
+                                             context={"case_dir": case_dir})
         except ValidationError as error:
             raise _from_validation_error(error, case_class, scene) from None
         from lce_cli.config.consistency import case_warnings
         from lce_cli.config.resources import check_resources
 
+        if scene == "mesh":  # the regions, model and data the case names must be in the mesh
+            from lce_cli.config.mesh_checks import check_mesh_case
+
+            check_mesh_case(case)
         warnings = case_warnings(user, case) + check_resources(case)
     except CaseError as error:
         raise error.with_file(label) from None

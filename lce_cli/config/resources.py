@@ -78,11 +78,36 @@ def element_counts(case: Any) -> tuple[list[int], int]:
     return counts, (4 if len(counts) == 3 else 3)
 
 
+# Scene mesh (unstructured): unknowns per element of the quadratic displacement (nodes per
+# element of a large mesh: P2 tetrahedra ~1.35, Q2 hexahedra ~8, P2 triangles ~2, Q2 quads ~4)
+# times the components, plus the element-local pressures (P1-discontinuous: dimension + 1).
+UNKNOWNS_PER_ELEMENT = {"tetra": 3 * 1.35 + 4, "hexahedron": 3 * 8 + 4,
+                        "triangle": 2 * 2 + 3, "quad": 2 * 4 + 3}
+
+
+def _mesh_file_size(case: Any) -> tuple[int, int, int] | None:
+    """(dimension, elements, unknowns) of scene mesh's refined mesh; None for a .geo (its
+    size is known once meshed)."""
+    from lce_cli.mesh_input import describe_mesh
+
+    mesh = describe_mesh(case.geometry.mesh_path)  # cached: the case check read it already
+    if mesh.elements is None:
+        return None
+    children = float(2 ** mesh.dimension) ** (case.mesh.refinement - 1)
+    elements = min(mesh.elements * children, 1e30)
+    unknowns = elements * UNKNOWNS_PER_ELEMENT[mesh.element_type]
+    return mesh.dimension, int(elements), int(unknowns)
+
+
 def estimate(case: Any) -> Estimate:
     """Unknowns, peak memory and factorization time of the case's largest problem."""
-    counts, pressures = element_counts(case)
-    elements, unknowns = _q2_unknowns(counts, pressures)
-    dimension = len(counts)
+    if case.scene == "mesh":
+        found = _mesh_file_size(case)
+        dimension, elements, unknowns = found if found is not None else (3, 1, 1)
+    else:
+        counts, pressures = element_counts(case)
+        elements, unknowns = _q2_unknowns(counts, pressures)
+        dimension = len(counts)
     size = float(min(unknowns, 10**30))  # beyond any machine; keeps the float math finite
     memory = BASE_BYTES + BYTES_PER_DOF[dimension] * size
     n_ref, t_ref = FACTOR_SECONDS_3D

@@ -13,8 +13,10 @@ under the user's values before validation.
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Annotated, Any, Literal
+from typing import Annotated, Any, ClassVar, Literal
 
 from pydantic import (
     AfterValidator,
@@ -23,12 +25,19 @@ from pydantic import (
     ConfigDict,
     Field,
     PrivateAttr,
+    ValidationError,
+    ValidationInfo,
+    field_validator,
     model_validator,
 )
 from pydantic_core import PydanticCustomError
 
 from lce_cli.config.units import (
+    LENGTH,
+    PRESSURE,
     STIFFNESS_PER_VOLUME,
+    TEMPERATURE,
+    Coordinate,
     HighPressure,
     Length,
     Pressure,
@@ -37,9 +46,10 @@ from lce_cli.config.units import (
     ThinLength,
     looks_like_quantity,
     parse_positive_quantity,
+    parse_quantity,
 )
 
-SceneName = Literal["cuboid", "microvalve", "wrinkling", "bilayer"]
+SceneName = Literal["cuboid", "microvalve", "wrinkling", "bilayer", "mesh"]
 ModelName = Literal["3d", "plane_strain", "plane_stress", "generalized_plane_strain"]
 OutputField = Literal["displacement", "pressure", "stress"]
 
@@ -322,6 +332,9 @@ class Case(Section):
     analysis: Analysis = Field(default_factory=Analysis, description="solution procedure")
     output: Output = Field(default_factory=Output, description="what to write")
 
+    # keys every case has but this scene does not use: left out of "allowed keys" messages
+    hidden_keys: ClassVar[tuple[str, ...]] = ()
+
     _source: Path | None = PrivateAttr(None)
     _warnings: list[str] = PrivateAttr(default_factory=list)
 
@@ -485,10 +498,553 @@ class BilayerCase(Case):
     )
 
 
+# ---------------------------------------------------------------- scene mesh (issue 11)
+# The user's own device from a mesh file. Every section that names regions (materials, films,
+# boundaries, walls) is normalised here to one model per kind, so the scene reads attributes,
+# never the several spellings a case file allows; whether the regions exist in the mesh is
+# checked after validation (lce_cli.config.mesh_checks), where the mesh file is read.
+
+AXES = ("x", "y", "z")
+UNITS_OF_LENGTH = {"m": 1.0, "cm": 1e-2, "mm": 1e-3, "um": 1e-6, "nm": 1e-9}
+
+
+def _axis_index(value: Any, key: str | None = None) -> int:
+    """x | y | z (or 0 | 1 | 2, the normalised form) as an index."""
+    if isinstance(value, str) and value.strip().lower() in AXES:
+        return AXES.index(value.strip().lower())
+    if isinstance(value, int) and not isinstance(value, bool) and 0 <= value <= 2:
+        return value
+    raise _fail(f"{_show(value)} is not an axis;{_suggest(value, AXES)} choose x, y or z",
+                key=key)
+
+
+def _show(value: Any) -> str:
+    from lce_cli.config.loader import show
+
+    return show(value)
+
+
+def _suggest(word: Any, choices: Any) -> str:
+    from lce_cli.config.loader import suggest
+
+    return suggest(word, choices)
+
+
+def _coordinate(value: Any, key: str | None = None) -> float:
+    """A signed length (a coordinate): SI number or a string with a unit."""
+    try:
+        return parse_quantity(value, LENGTH)
+    except PydanticCustomError as error:
+        raise _fail(str(error), key=key) from None
+
+
+def _point(value: Any, key: str | None = None) -> list[float]:
+    """Two or three coordinates (lengths, units allowed) as [x, y, z]; z = 0 if two."""
+    if not isinstance(value, (list, tuple)) or len(value) not in (2, 3):
+        raise _fail(f"{_show(value)} is not a point; give [x, y, z] (lengths, e.g. "
+                    "[0, 0.65 mm, 0])", key=key)
+    point = []
+    for index, component in enumerate(value):
+        try:
+            point.append(parse_quantity(component, LENGTH))
+        except PydanticCustomError as error:
+            raise _fail(f"component {index + 1}: {error}", key=key) from None
+    return point + [0.0] * (3 - len(point))
+
+
+def _unit_vector(value: Any, key: str | None = None) -> list[float]:
+    """Two or three numbers, normalised; z = 0 if two (a direction in the x-y plane)."""
+    if isinstance(value, (list, tuple)) and len(value) == 2:
+        value = [*value, 0]
+    try:
+        return _director(value)
+    except PydanticCustomError as error:
+        raise _fail(str(error), key=key) from None
+
+
+def _perpendicular(vector: list[float], axis: int, key: str) -> list[float]:
+    if abs(vector[axis]) > 1e-9:
+        raise _fail(f"{_show(vector)} is not perpendicular to the axis {AXES[axis]}; the "
+                    f"director turns in the plane normal to it (give a vector with "
+                    f"{AXES[axis]} = 0)", key=key)
+    vector = [0.0 if i == axis else c for i, c in enumerate(vector)]
+    length = math.sqrt(sum(c * c for c in vector))
+    return [c / length for c in vector]
+
+
+class _Pattern(Section):
+    """A director pattern: ``from``/``to`` are aliases (``from`` is a Python keyword); dumps use
+    the case file's spelling so a resolved case reads back."""
+
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False,
+                              validate_by_name=True, validate_by_alias=True,
+                              serialize_by_alias=True)
+
+
+class ConstantDirector(_Pattern):
+    """n constant: the same unit vector everywhere."""
+
+    pattern: Literal["constant"] = "constant"
+    vector: Annotated[list[float], BeforeValidator(_director)] = Field(
+        description="the director (normalised on reading)")
+
+
+class TwistedNematicDirector(_Pattern):
+    """In the plane normal to ``axis``, n turns from ``start`` at coordinate ``from`` by
+    ``twist`` degrees (right-handed about +axis), linearly in the coordinate, to ``to``."""
+
+    pattern: Literal["twisted_nematic"] = "twisted_nematic"
+    axis: Annotated[int, BeforeValidator(_axis_index)] = Field(
+        description="the thickness axis (x | y | z, stored as 0 | 1 | 2)")
+    start: Annotated[list[float], BeforeValidator(_director)] = Field(
+        description="n at `from` (unit, perpendicular to the axis)")
+    from_: Coordinate = Field(alias="from", description="coordinate where n = start (m)")
+    to: Coordinate = Field(description="coordinate where the twist is complete (m)")
+    twist: float = Field(description="rotation from `from` to `to`, degrees about +axis")
+
+    @model_validator(mode="after")
+    def _geometry(self) -> TwistedNematicDirector:
+        object.__setattr__(self, "start", _perpendicular(self.start, self.axis, "start"))
+        if self.to == self.from_:
+            raise _fail(f"{self.to!r} equals `from`; the twist needs a thickness: give "
+                        "to != from", key="to")
+        return self
+
+
+class SplayBendDirector(_Pattern):
+    """n = cos(theta) planar + sin(theta) e_axis, theta = 90 deg (c - from)/(to - from): planar
+    at ``from``, along the axis at ``to`` (c the coordinate along the axis)."""
+
+    pattern: Literal["splay_bend"] = "splay_bend"
+    axis: Annotated[int, BeforeValidator(_axis_index)] = Field(
+        description="the thickness axis (x | y | z, stored as 0 | 1 | 2)")
+    planar: Annotated[list[float], BeforeValidator(_director)] = Field(
+        description="n at `from` (unit, perpendicular to the axis)")
+    from_: Coordinate = Field(alias="from", description="coordinate where n = planar (m)")
+    to: Coordinate = Field(description="coordinate where n = the axis (m)")
+
+    @model_validator(mode="after")
+    def _geometry(self) -> SplayBendDirector:
+        object.__setattr__(self, "planar", _perpendicular(self.planar, self.axis, "planar"))
+        if self.to == self.from_:
+            raise _fail(f"{self.to!r} equals `from`; the splay-bend needs a thickness: give "
+                        "to != from", key="to")
+        return self
+
+
+class AzimuthalDirector(_Pattern):
+    """n = axis x (X - center), normalised: circles about the axis (n = axis on it)."""
+
+    pattern: Literal["azimuthal"] = "azimuthal"
+    center: Annotated[list[float], BeforeValidator(_point)] = Field(
+        default_factory=lambda: [0.0, 0.0, 0.0], description="a point of the axis (m)")
+    axis: Annotated[list[float], BeforeValidator(_unit_vector)] = Field(
+        default_factory=lambda: [0.0, 0.0, 1.0], description="direction of the axis (unit)")
+
+
+class RadialDirector(_Pattern):
+    """n = (X - center) without its component along the axis, normalised (n = axis on it)."""
+
+    pattern: Literal["radial"] = "radial"
+    center: Annotated[list[float], BeforeValidator(_point)] = Field(
+        default_factory=lambda: [0.0, 0.0, 0.0], description="a point of the axis (m)")
+    axis: Annotated[list[float], BeforeValidator(_unit_vector)] = Field(
+        default_factory=lambda: [0.0, 0.0, 1.0], description="direction of the axis (unit)")
+
+
+class CellDataDirector(_Pattern):
+    """n per element, read from the mesh file's cell data (3 components, normalised by the
+    scene)."""
+
+    pattern: Literal["cell_data"] = "cell_data"
+    cell_data: str = Field(description="name of the cell data in the mesh file")
+
+
+DIRECTOR_PATTERNS: dict[str, type[_Pattern]] = {
+    "twisted_nematic": TwistedNematicDirector,
+    "splay_bend": SplayBendDirector,
+    "azimuthal": AzimuthalDirector,
+    "radial": RadialDirector,
+    "cell_data": CellDataDirector,
+    "constant": ConstantDirector,
+}
+DirectorSpec = (ConstantDirector | TwistedNematicDirector | SplayBendDirector | AzimuthalDirector
+                | RadialDirector | CellDataDirector)
+DIRECTOR_FORMS = ("[nx, ny, nz], {cell_data: name} or {pattern: twisted_nematic | splay_bend | "
+                  "azimuthal | radial, ...}")
+
+
+def _pattern_keys(model: type[BaseModel]) -> list[str]:
+    return [info.alias or name for name, info in model.model_fields.items()]
+
+
+def _first_error(error: ValidationError) -> PydanticCustomError:
+    """A nested model's first error as one of ours, keyed by its dotted location."""
+    first = error.errors(include_url=False)[0]
+    loc = [str(part) for part in first["loc"]]
+    context = first.get("ctx") or {}
+    if first["type"] == "lce_value":
+        if "key" in context:
+            loc.append(str(context["key"]))
+        return _fail(str(context["message"]), key=".".join(loc) or None)
+    if first["type"] == "missing":
+        return _fail("required key is missing", key=".".join(loc) or None)
+    message = first["msg"][:1].lower() + first["msg"][1:]
+    return _fail(f"{_show(first.get('input'))} is not valid: {message}",
+                 key=".".join(loc) or None)
+
+
+def _director_spec(value: Any) -> Any:
+    """A director as a case file writes it -> one of the pattern models (see DIRECTOR_FORMS)."""
+    if value is None or isinstance(value, _Pattern):
+        return value
+    if isinstance(value, (list, tuple)):
+        return ConstantDirector(vector=_director(value))
+    if not isinstance(value, Mapping):
+        raise _fail(f"{_show(value)} is not a director; give {DIRECTOR_FORMS}")
+    data = dict(value)
+    if "pattern" not in data:
+        if set(data) == {"cell_data"}:
+            data["pattern"] = "cell_data"
+        elif set(data) == {"vector"}:
+            data["pattern"] = "constant"
+        else:
+            raise _fail(f"{_show(value)} has no pattern; give {DIRECTOR_FORMS}", key="pattern")
+    pattern = data["pattern"]
+    if not isinstance(pattern, str) or pattern not in DIRECTOR_PATTERNS:
+        raise _fail(f"{_show(pattern)} is not a director pattern;"
+                    f"{_suggest(pattern, DIRECTOR_PATTERNS)} choose one of: "
+                    f"{', '.join(DIRECTOR_PATTERNS)}", key="pattern")
+    model = DIRECTOR_PATTERNS[pattern]
+    allowed = _pattern_keys(model)
+    for key in data:
+        if key not in allowed and key not in model.model_fields:
+            raise _fail(f"unknown key for pattern {pattern};{_suggest(key, allowed)} allowed: "
+                        f"{', '.join(allowed)}", key=str(key))
+    try:
+        return model.model_validate(data)
+    except ValidationError as error:
+        raise _first_error(error) from None
+
+
+def _optional_pressure(value: Any) -> float | None:
+    return None if value is None else parse_positive_quantity(value, PRESSURE)
+
+
+def _optional_temperature(value: Any) -> float | None:
+    if value is None:
+        return None
+    from lce_cli.config.units import _temperature_validator
+
+    return _temperature_validator(value)
+
+
+def _optional_poisson(nu: float | None) -> float | None:
+    if nu is not None and not -1.0 < nu <= 0.5:
+        raise _fail(f"{nu!r} is outside the allowed range -1 < nu <= 0.5")
+    return nu
+
+
+MATERIAL_TYPES = {"lce": ("E", "nu", "director", "alpha", "beta", "T_NI", "convention"),
+                  "neo_hookean": ("E", "nu")}
+
+
+class MeshMaterial(Section):
+    """The material of one volume region. ``type: lce``: missing keys come from the ``lce``
+    section (filled in on validation, so the scene reads every attribute); ``type:
+    neo_hookean``: a thermally passive compressible (nu < 0.5) or incompressible (0.5)
+    neo-Hookean solid, E and nu required, the LCE keys left None."""
+
+    type: Literal["lce", "neo_hookean"] = Field(
+        "lce", description="lce (eq. 1 eigen-stretch) or neo_hookean (thermally passive)")
+    E: Annotated[float | None, BeforeValidator(_optional_pressure), PRESSURE] = Field(
+        None, description="Young's modulus (default for lce: lce.E)")
+    nu: Annotated[float | None, AfterValidator(_optional_poisson)] = Field(
+        None, description="Poisson's ratio, -1 < nu <= 0.5 (default for lce: lce.nu)")
+    director: Annotated[DirectorSpec | None, BeforeValidator(_director_spec)] = Field(
+        None, description=f"lce only: {DIRECTOR_FORMS} (default: lce.director)")
+    alpha: float | None = Field(None, gt=0, description="lce only: default lce.alpha")
+    beta: float | None = Field(None, gt=0, description="lce only: default lce.beta")
+    T_NI: Annotated[float | None, BeforeValidator(_optional_temperature), TEMPERATURE] = Field(
+        None, description="lce only: default lce.T_NI")
+    convention: Literal["multiplicative", "additive"] | None = Field(
+        None, description="lce only: default lce.convention")
+
+    @model_validator(mode="after")
+    def _keys_of_the_type(self) -> MeshMaterial:
+        allowed = MATERIAL_TYPES[self.type]
+        for key in MATERIAL_TYPES["lce"]:
+            if key not in allowed and getattr(self, key) is not None:
+                raise _fail(f"not used by type {self.type} (thermally passive: no director or "
+                            f"eq. 1 curve); its keys: type, {', '.join(allowed)}", key=key)
+        if self.type == "neo_hookean":
+            for key in ("E", "nu"):
+                if getattr(self, key) is None:
+                    raise _fail("required key is missing (type neo_hookean needs E and nu)",
+                                key=key)
+        return self
+
+    def filled(self, lce: LCE) -> MeshMaterial:
+        """An lce material with every key the ``lce`` section left to it (validated values)."""
+        if self.type != "lce":
+            return self
+        defaults = {"E": lce.E, "nu": lce.nu, "alpha": lce.alpha, "beta": lce.beta,
+                    "T_NI": lce.T_NI, "convention": lce.convention,
+                    "director": ConstantDirector(vector=list(lce.director))}
+        return self.model_copy(update={key: value for key, value in defaults.items()
+                                       if getattr(self, key) is None})
+
+
+BOUNDARY_KINDS = ("clamp", "symmetry", "roller", "displacement", "pressure")
+BOUNDARY_FORMS = ("clamp, {symmetry: x|y|z}, {roller: x|y|z}, {displacement: [ux, uy, uz]} "
+                  "(null = free) or {pressure: 2 kPa}")
+
+
+class Boundary(Section):
+    """A condition on one boundary surface, normalised:
+
+    - ``clamp``: every displacement component zero;
+    - ``symmetry`` (``axis``): u[axis] = 0 on a mirror plane (the analysis uses it as one);
+    - ``roller`` (``axis``): u[axis] = 0, no mirror meaning;
+    - ``displacement``: ``displacement[i]`` (m) or None (free), ramped with the load parameter;
+    - ``pressure``: follower pressure ``pressure`` (Pa) on the deformed face, ramped likewise.
+    """
+
+    kind: Literal["clamp", "symmetry", "roller", "displacement", "pressure"]
+    axis: int | None = Field(None, ge=0, le=2, description="symmetry, roller: 0 | 1 | 2")
+    displacement: list[float | None] | None = Field(
+        None, description="displacement: prescribed components (m), None = free")
+    pressure: float | None = Field(None, description="pressure: Pa (positive pushes inward)")
+
+
+def _boundary(value: Any) -> Any:
+    """A boundary condition as a case file writes it -> ``Boundary``."""
+    if isinstance(value, Boundary):
+        return value
+    if value == "clamp":
+        return Boundary(kind="clamp")
+    if isinstance(value, Mapping) and "kind" in value:  # the normalised (resolved) form
+        try:
+            return Boundary.model_validate(dict(value))
+        except ValidationError as error:
+            raise _first_error(error) from None
+    refused = _fail(f"{_show(value)} is not allowed;{_suggest(value, ['clamp'])} choose "
+                    f"{BOUNDARY_FORMS}")
+    if not isinstance(value, Mapping) or len(value) != 1:
+        raise refused
+    ((kind, argument),) = value.items()
+    if kind not in BOUNDARY_KINDS[1:]:
+        raise _fail(f"{_show(kind)} is not a condition;{_suggest(kind, BOUNDARY_KINDS)} choose "
+                    f"{BOUNDARY_FORMS}", key=str(kind))
+    if kind in ("symmetry", "roller"):
+        return Boundary(kind=kind, axis=_axis_index(argument, key=kind))
+    if kind == "pressure":
+        try:
+            return Boundary(kind="pressure", pressure=parse_quantity(argument, PRESSURE))
+        except PydanticCustomError as error:
+            raise _fail(str(error), key="pressure") from None
+    if not isinstance(argument, (list, tuple)) or len(argument) not in (2, 3):
+        raise _fail(f"{_show(argument)} is not a displacement; give [ux, uy, uz] (lengths, "
+                    "null = free), e.g. [0, null, 0.1 mm]", key="displacement")
+    components = []
+    for index, component in enumerate(argument):
+        components.append(None if component is None else _coordinate(
+            component, key=f"displacement[{index}]"))
+    if all(component is None for component in components):
+        raise _fail("every component is null (free): nothing is prescribed; remove the "
+                    "condition or give a value", key="displacement")
+    return Boundary(kind="displacement", displacement=components)
+
+
+class Wall(Section):
+    """A rigid plane through ``point`` with unit ``normal`` pointing into the free side (toward
+    the body); penalty contact as the microvalve's. ``surface``: the boundary surface that may
+    touch (None: the whole boundary)."""
+
+    point: Annotated[list[float], BeforeValidator(_point)] = Field(
+        description="a point of the plane [x, y, z] (m)")
+    normal: Annotated[list[float], BeforeValidator(_unit_vector)] = Field(
+        description="the plane's normal, toward the body (normalised)")
+    penalty: Annotated[Literal["auto"] | float, BeforeValidator(_penalty), STIFFNESS_PER_VOLUME] = (
+        Field("auto", description="auto (from modulus and element size) or N/m^3 (> 0)"))
+    surface: str | None = Field(None, description="boundary surface that may touch (default: "
+                                                  "the whole boundary)")
+
+
+TEMPERATURE_FIELD_FORMS = ("uniform, {linear: x|y|z, points: [c0, c1], rise: [w0, w1]} or "
+                           "{point_data: name}")
+
+
+class TemperatureField(Section):
+    """Where the heating acts: T(X, s) = T_ref + w(X) (T_ramp(s) - T_ref), w in [0, 1].
+
+    - ``uniform``: w = 1;
+    - ``linear``: w linear in coordinate ``axis``, ``rise[0]`` at ``points[0]``, ``rise[1]`` at
+      ``points[1]`` (m), clipped to [0, 1];
+    - ``point_data``: per-node temperatures (degC) in the mesh file, the field at
+      temperature.final: w = (T - T_ref)/(T_final - T_ref).
+    """
+
+    kind: Literal["uniform", "linear", "point_data"] = "uniform"
+    axis: int | None = Field(None, ge=0, le=2, description="linear: 0 | 1 | 2")
+    points: list[float] | None = Field(None, description="linear: two coordinates (m)")
+    rise: list[float] | None = Field(None, description="linear: w at the two points, in [0, 1]")
+    point_data: str | None = Field(None, description="point_data: name in the mesh file")
+
+
+def _temperature_field(value: Any) -> Any:
+    """A temperature field as a case file writes it -> ``TemperatureField``."""
+    if isinstance(value, TemperatureField):
+        return value
+    if value == "uniform":
+        return TemperatureField()
+    if isinstance(value, Mapping) and "kind" in value:
+        try:
+            return TemperatureField.model_validate(dict(value))
+        except ValidationError as error:
+            raise _first_error(error) from None
+    if isinstance(value, Mapping) and set(value) == {"point_data"}:
+        name = value["point_data"]
+        if not isinstance(name, str) or not name:
+            raise _fail(f"{_show(name)} is not a name of point data in the mesh file",
+                        key="point_data")
+        return TemperatureField(kind="point_data", point_data=name)
+    if isinstance(value, Mapping) and "linear" in value:
+        for key in value:
+            if key not in ("linear", "points", "rise"):
+                raise _fail(f"unknown key;{_suggest(key, ['points', 'rise'])} a linear field "
+                            "takes: linear, points, rise", key=str(key))
+        axis = _axis_index(value["linear"], key="linear")
+        points, rise = value.get("points"), value.get("rise")
+        if not isinstance(points, (list, tuple)) or len(points) != 2:
+            raise _fail(f"{_show(points)}: give two coordinates [c0, c1] (lengths)",
+                        key="points")
+        points = [_coordinate(c, key=f"points[{i}]") for i, c in enumerate(points)]
+        if points[0] == points[1]:
+            raise _fail(f"{_show(points)}: the two points coincide; give c0 != c1",
+                        key="points")
+        if (not isinstance(rise, (list, tuple)) or len(rise) != 2
+                or not all(isinstance(w, (int, float)) and not isinstance(w, bool)
+                           and math.isfinite(w) and 0.0 <= w <= 1.0 for w in rise)):
+            raise _fail(f"{_show(rise)}: give the heating fraction w at the two points, two "
+                        "numbers in [0, 1] (1 = the full ramp)", key="rise")
+        return TemperatureField(kind="linear", axis=axis, points=points,
+                                rise=[float(w) for w in rise])
+    raise _fail(f"{_show(value)} is not allowed;{_suggest(value, ['uniform'])} choose "
+                f"{TEMPERATURE_FIELD_FORMS}")
+
+
+class MeshTemperatureProgram(TemperatureProgram):
+    """The heating programme and where it acts."""
+
+    field: Annotated[TemperatureField, BeforeValidator(_temperature_field)] = Field(
+        default_factory=TemperatureField,
+        description=f"where the heating acts: {TEMPERATURE_FIELD_FORMS}")
+
+
+class MeshGeometry(Section):
+    """The mesh file and the length unit of its coordinates."""
+
+    mesh: str = Field(description="mesh file: .msh, any meshio format, or a gmsh .geo; "
+                                  "relative to the case file's folder")
+    unit: Literal["m", "cm", "mm", "um", "nm"] = Field(
+        "m", description="length unit of the mesh coordinates")
+
+    @field_validator("mesh")
+    @classmethod
+    def _absolute(cls, value: str, info: ValidationInfo) -> str:
+        """Stored absolute: a resolved case names the same file from any folder."""
+        if not value.strip():
+            raise _fail("empty; give the mesh file, e.g. valve.msh")
+        path = Path(os.path.expanduser(value.strip()))
+        if not path.is_absolute():
+            base = (info.context or {}).get("case_dir") or Path.cwd()
+            path = Path(base) / path
+        return os.path.abspath(path)
+
+    @property
+    def mesh_path(self) -> Path:
+        """The mesh file (absolute)."""
+        return Path(self.mesh)
+
+    @property
+    def unit_scale(self) -> float:
+        """Metres per unit of the mesh coordinates."""
+        return UNITS_OF_LENGTH[self.unit]
+
+
+class MeshFileMesh(Section):
+    """Discretisation of the mesh read from the file."""
+
+    refinement: int = Field(1, ge=1, le=10_000,
+                            description="1 = the mesh as read; k = refined uniformly k - 1 "
+                                        "times (x8 elements each in 3D, x4 in 2D)")
+    element: Literal["quadratic"] = Field(
+        "quadratic", description="quadratic displacement (linear meshes lifted) with an "
+                                 "element-local discontinuous pressure")
+
+
+def _walls_elsewhere(enabled: bool) -> bool:
+    if enabled:
+        raise _fail("scene mesh gives its rigid walls as a list, walls: [{point, normal, "
+                    "penalty, surface}]; remove the contact section")
+    return enabled
+
+
+class MeshNoContact(NoContact):
+    """The contact section of scene mesh: its walls are the ``walls`` list."""
+
+    enabled: Annotated[bool, AfterValidator(_walls_elsewhere)] = Field(
+        False, description="always false: walls are the walls list")
+
+
+def _names_as_text(value: Any) -> Any:
+    """Region names as strings: an unnamed gmsh group is its number (YAML reads 3: as int)."""
+    if isinstance(value, Mapping):
+        return {str(key) if isinstance(key, int) and not isinstance(key, bool) else key: item
+                for key, item in value.items()}
+    return value
+
+
+class MeshCase(Case):
+    """The user's device: a mesh file, a material per volume region, films, boundary
+    conditions and walls by region name. ``materials`` of type lce are filled from the ``lce``
+    section on validation."""
+
+    hidden_keys: ClassVar[tuple[str, ...]] = ("film", "substrate", "contact", "clamp")
+
+    scene: Literal["mesh"] = Field("mesh", description="which problem to set up")
+    model: ModelName = Field(
+        "3d", description="3d for tetrahedral/hexahedral meshes; plane_strain, plane_stress or "
+                          "generalized_plane_strain for triangle/quadrilateral meshes (x-y)")
+    geometry: MeshGeometry = Field(description="the mesh file")
+    temperature: MeshTemperatureProgram = Field(  # type: ignore[assignment]
+        default_factory=MeshTemperatureProgram, description="the heating programme")
+    materials: Annotated[dict[str, MeshMaterial], BeforeValidator(_names_as_text)] = Field(
+        default_factory=dict, description="volume region -> material")
+    films: Annotated[dict[str, Film], BeforeValidator(_names_as_text)] = Field(
+        default_factory=dict, description="boundary surface -> thin film (membrane)")
+    boundaries: Annotated[dict[str, Annotated[Boundary, BeforeValidator(_boundary)]],
+                          BeforeValidator(_names_as_text)] = Field(
+        default_factory=dict, description=f"boundary surface -> {BOUNDARY_FORMS}")
+    walls: list[Wall] = Field(default_factory=list, description="rigid planes (penalty contact)")
+    mesh: MeshFileMesh = Field(  # type: ignore[assignment]
+        default_factory=MeshFileMesh, description="discretisation")
+    contact: MeshNoContact = Field(  # type: ignore[assignment]
+        default_factory=MeshNoContact, description="walls are the walls list")
+
+    @model_validator(mode="after")
+    def _materials_filled_from_the_lce_section(self) -> MeshCase:
+        for name, material in list(self.materials.items()):
+            self.materials[name] = material.filled(self.lce)  # a dict item: no re-validation
+        return self
+
+
 CASE_CLASSES: dict[str, type[Case]] = {
     "cuboid": CuboidCase,
     "microvalve": MicrovalveCase,
     "wrinkling": WrinklingCase,
     "bilayer": BilayerCase,
+    "mesh": MeshCase,
 }
 SCENES: tuple[str, ...] = tuple(CASE_CLASSES)

@@ -31,6 +31,7 @@ SCENE_TITLES = {
     "microvalve": "a clamped LCE beam buckling in a channel (paper Figs. 2-3)",
     "wrinkling": "a stiff film wrinkling on an LCE substrate (paper Fig. 5)",
     "bilayer": "an LCE plate with a stiff film curling into a saddle or cylinder (paper Fig. 6)",
+    "mesh": "your own device from a gmsh/meshio mesh: materials, films, conditions, walls",
 }
 
 _COMMENT_COLUMN = 34
@@ -93,6 +94,8 @@ def case_template(scene: str) -> str:
             f"choose one of: {', '.join(SCENES)}",
             key="scene",
         )
+    if scene == "mesh":
+        return mesh_case_template()
     case = load_case({"scene": scene})
     lines = [
         f"# lce case: {scene} - {SCENE_TITLES[scene]}",
@@ -107,14 +110,103 @@ def case_template(scene: str) -> str:
         value = getattr(case, name)
         if value is None or isinstance(value, NoContact):
             continue  # nothing to set: the scene has no such part
-        if isinstance(value, BaseModel):
-            lines.append(_line("", name, "", info.description or ""))
-            for key, sub_info in type(value).model_fields.items():
-                kind = quantity_kind(sub_info.metadata)
-                comment = (sub_info.description or "") + _annotation_notes(sub_info)
-                lines.append(_line("  ", key, _render(getattr(value, key), kind), comment))
-        else:
-            comment = (info.description or "") + _annotation_notes(info)
-            lines.append(_line("", name, _render(value, None), comment))
-        lines.append("")
+        lines.extend(_entry_lines(name, info, value))
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def _entry_lines(name: str, info: FieldInfo, value: Any, skip: tuple[str, ...] = ()) -> list[str]:
+    """A top-level key: a section with one annotated line per key, or one annotated value."""
+    lines = []
+    if isinstance(value, BaseModel):
+        lines.append(_line("", name, "", info.description or ""))
+        for key, sub_info in type(value).model_fields.items():
+            if key in skip:
+                continue
+            kind = quantity_kind(sub_info.metadata)
+            comment = (sub_info.description or "") + _annotation_notes(sub_info)
+            lines.append(_line("  ", key, _render(getattr(value, key), kind), comment))
+    else:
+        comment = (info.description or "") + _annotation_notes(info)
+        lines.append(_line("", name, _render(value, None), comment))
+    lines.append("")
+    return lines
+
+
+# The example mesh the mesh template points at: the microvalve's beam (valve.geo of lce's
+# tests/data/meshes; cases/mesh_microvalve.geo is the same beam): volume beam, surfaces ends
+# (x = +-1.95 mm) and sides (y = +-0.15 mm), in mm. The walls are the microvalve's channel.
+def _mesh_template_regions() -> list[str]:
+    return [
+        _line("", "geometry", "", "the mesh file"),
+        _line("  ", "mesh", "valve.msh", "your mesh, relative to this file"),
+        "  # a gmsh .msh (gmsh -3 valve.geo -o valve.msh), any meshio format (.vtu, .xdmf,",
+        "  # .med, ...) or the gmsh .geo itself (meshed on reading)",
+        _line("  ", "unit", "mm", "length unit of the mesh coordinates "
+              "[one of: m | cm | mm | um | nm]"),
+        "",
+        "# Regions are the mesh's named physical groups (gmsh: Physical Volume(\"beam\") = {1};):",
+        "# volume regions (the top dimension) take materials, boundary surfaces (one dimension",
+        "# lower) take films, conditions and walls. A mesh without groups has the volume 'all'",
+        "# and the surface 'boundary'. `lce check` lists your mesh's regions when a name is wrong.",
+        _line("", "materials", "", "volume region -> material; every volume region needs one"),
+        "  beam: {type: lce, E: 60 kPa, nu: 0.5, director: [0, 0, 1]}",
+        "  # type lce: E, nu, director, alpha, beta, T_NI, convention (missing: the lce section's)",
+        "  # type neo_hookean (thermally passive; E, nu required):",
+        "  #   {type: neo_hookean, E: 3.25 GPa, nu: 0.32}",
+        "  # director: [nx, ny, nz]; {cell_data: n} (per element, from the mesh file);",
+        "  #   {pattern: twisted_nematic, axis: z, from: 0, to: 0.1 mm, start: [1, 0, 0],",
+        "  #    twist: 90}",
+        "  #   {pattern: splay_bend, axis: z, from: 0, to: 0.1 mm, planar: [1, 0, 0]}",
+        "  #   {pattern: azimuthal, center: [0, 0, 0], axis: [0, 0, 1]} or {pattern: radial, ...}",
+        "",
+        _line("", "films", "{}", "boundary surface -> membrane film, e.g."),
+        "  # films: {top: {thickness: 986 nm, E: 3.25 GPa, nu: 0.32}}",
+        "",
+        _line("", "boundaries", "", "boundary surface -> condition"),
+        _line("  ", "ends", "clamp", "every displacement component zero"),
+        "  # {symmetry: x|y|z}: u along it zero on a mirror plane (the analysis uses the mirror)",
+        "  # {roller: x|y|z}: u along it zero; {displacement: [0, null, 0.1 mm]}: prescribed",
+        "  # (null = free), ramped with the heating; {pressure: 2 kPa}: follower, ramped likewise",
+        "",
+        _line("", "walls", "", "rigid planes, penalty contact: the microvalve's channel"),
+        "  - {point: [0, 0.5 mm, 0], normal: [0, -1, 0], penalty: auto, surface: sides}",
+        "  - {point: [0, -0.5 mm, 0], normal: [0, 1, 0], penalty: auto, surface: sides}",
+        "  # normal: toward the body; penalty: auto or N/m^3; surface: the boundary surface that",
+        "  # may touch (default: the whole boundary); walls: [] for none",
+        "",
+    ]
+
+
+def mesh_case_template() -> str:
+    """The annotated case of scene mesh: the regions part written out (it depends on the
+    mesh), the rest generated from the schema like every scene's. It fits the example beam
+    (_mesh_template_regions); a test checks it against valve.msh."""
+    from lce_cli.config.schema import MeshCase
+
+    fields = MeshCase.model_fields
+    lines = [
+        f"# lce case: mesh - {SCENE_TITLES['mesh']}",
+        f"# Written by `lce init mesh` (lce {__version__}) for the microvalve's beam as a mesh",
+        "# (valve.geo: gmsh -3 valve.geo -o valve.msh); replace the mesh and the region names",
+        "# with yours. Plain numbers are SI (m, Pa, N/m^3); strings may carry a unit: '3.9 mm',",
+        "# '60kPa', '400 nm'. Temperatures: plain numbers are °C, or strings like '325.65 K'.",
+        "# Check: `lce check mesh.yaml`.",
+        "",
+        _line("", "scene", "mesh", SCENE_FIELD_DESCRIPTION),
+        _line("", "model", "3d", (fields["model"].description or "")
+              + _annotation_notes(fields["model"])),
+        "",
+        *_mesh_template_regions(),
+    ]
+    temperature = fields["temperature"].default_factory()
+    lines.extend(_entry_lines("lce", fields["lce"], fields["lce"].default_factory()))
+    lines.extend(_entry_lines("temperature", fields["temperature"], temperature,
+                              skip=("field",))[:-1])
+    lines.append(_line("  ", "field", "uniform", "where the heating acts: uniform (w = 1), "
+                       "{linear: z, points: [0, 0.2 mm], rise: [1.0, 0.5]} (w linear in z, "
+                       "clipped to [0, 1]) or {point_data: T} (°C per node in the mesh file, "
+                       "the field at final); T = reference + w (T_ramp - reference)"))
+    lines.append("")
+    for name in ("mesh", "analysis", "output"):
+        lines.extend(_entry_lines(name, fields[name], fields[name].default_factory()))
     return "\n".join(lines).rstrip() + "\n"

@@ -173,7 +173,7 @@ def parse_length(value: Any, kind: QuantityKind) -> float:
 
 
 def _quantity_validator(kind: QuantityKind, *, positive: bool) -> BeforeValidator:
-    if kind in (LENGTH, THIN_LENGTH):
+    if kind in (LENGTH, THIN_LENGTH) and positive:
         return BeforeValidator(lambda value: parse_length(value, kind))
     if positive:
         return BeforeValidator(lambda value: parse_positive_quantity(value, kind))
@@ -196,6 +196,8 @@ StiffnessPerVolume = Annotated[
     float, _quantity_validator(STIFFNESS_PER_VOLUME, positive=True), STIFFNESS_PER_VOLUME
 ]
 Temperature = Annotated[float, BeforeValidator(_temperature_validator), TEMPERATURE]
+# A signed length: a coordinate (a point, a pattern's ``from``); zero is a value, not a mistake.
+Coordinate = Annotated[float, _quantity_validator(LENGTH, positive=False), LENGTH]
 TemperatureDifference = Annotated[
     float,
     _quantity_validator(TEMPERATURE_DIFFERENCE, positive=True),
