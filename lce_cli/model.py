@@ -23,6 +23,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import scipy.sparse as sp
@@ -30,6 +31,12 @@ from skfem import BilinearForm, asm
 
 from lce_cli.forms.mixed import ElementFields, MixedAssembler
 from lce_cli.material.thermo import ThermalLoad
+
+
+class EigenStretchLoad(Protocol):
+    """What a region's load must provide: the eigen-stretch at the load parameter s."""
+
+    def eigen_stretch_at(self, load_parameter: float) -> np.ndarray: ...
 
 
 @dataclass
@@ -41,7 +48,10 @@ class Region:
     shear_modulus: float
     inv_bulk: float = 0.0
     thermal: bool = True
-    load: ThermalLoad | None = None  # the region's own director / curve (defaults to the model's)
+    # the region's own director / curve (defaults to the model's): anything with
+    # ``eigen_stretch_at(s)`` returning one G (3, 3) for the whole region, as ThermalLoad, or a
+    # G per quadrature point (3, 3, n_region_elements, nq), as material.fields.FieldLoad
+    load: ThermalLoad | EigenStretchLoad | None = None
 
 
 @dataclass
@@ -197,14 +207,36 @@ class FEProblem:
         if self._fields_cache is not None and self._fields_cache[0] == load_parameter:
             return self._fields_cache[1]
         ne = self.assembler.n_elements
-        G = np.broadcast_to(np.eye(3)[:, :, None], (3, 3, ne)).copy()
-        for region in self.regions:
-            if region.thermal:
-                G[:, :, region.elements] = (region.load or self.load).eigen_stretch_at(
-                    load_parameter)[:, :, None]
+        values = [(region, np.asarray(self._load_of(region).eigen_stretch_at(load_parameter)))
+                  for region in self.regions if region.thermal]
+        if all(value.ndim == 2 for _, value in values):  # one G per region: per element
+            G = np.broadcast_to(np.eye(3)[:, :, None], (3, 3, ne)).copy()
+            for region, value in values:
+                G[:, :, region.elements] = value[:, :, None]
+        else:  # some region has a field: a G at every quadrature point
+            nq = self.assembler.dx.shape[1]
+            G = np.broadcast_to(np.eye(3)[:, :, None, None], (3, 3, ne, nq)).copy()
+            for region, value in values:
+                G[:, :, region.elements] = self._region_points(region, value, nq)
         fields = ElementFields(self._mu, self._inv_bulk, G)
         self._fields_cache = (load_parameter, fields)
         return fields
+
+    def _load_of(self, region: Region):
+        return region.load if region.load is not None else self.load
+
+    def _region_points(self, region: Region, value: np.ndarray, nq: int) -> np.ndarray:
+        """A region's eigen-stretch as (3, 3, n_region_elements, nq) (or broadcastable)."""
+        n_region = np.arange(self.assembler.n_elements)[region.elements].size
+        if value.ndim == 2:
+            return value[:, :, None, None]
+        if value.ndim == 4 and value.shape[0:2] == (3, 3) and value.shape[3] == nq:
+            if value.shape[2] == n_region:
+                return value
+            if region.load is None and value.shape[2] == self.assembler.n_elements:
+                return value[:, :, region.elements]  # the model's field over the whole mesh
+        raise ValueError(f"region {region.name!r}: the eigen-stretch must be (3, 3) or "
+                         f"(3, 3, {n_region}, {nq}), got {value.shape}")
 
     def full_state(self, state: np.ndarray, load_parameter: float) -> np.ndarray:
         """Full dof vector (all displacements, all pressures) of the free unknowns."""
@@ -274,7 +306,7 @@ class FEProblem:
     def mass(self) -> sp.csr_matrix:
         """Consistent L2 mass on the free displacements, zero on the pressures."""
         if self._mass is None:
-            scalar = asm(BilinearForm(lambda u, v, w: u * v), self.assembler.basis)
+            scalar = asm(BilinearForm(lambda u, v, w: u * v), self.assembler.mass_basis())
             dim = self.assembler.dim
             vector_mass = sp.kron(scalar, sp.eye(dim)).tocoo()
             self._mass = self._reduce_coo(vector_mass.row, vector_mass.col, vector_mass.data)
@@ -285,7 +317,7 @@ class FEProblem:
         return self.assembler.energy(full, self.fields(load_parameter))
 
 
-__all__ = ["Constraints", "FEProblem", "Region"]
+__all__ = ["Constraints", "EigenStretchLoad", "FEProblem", "Region"]
 
 
 def vertex_displacement(problem: FEProblem, full: np.ndarray) -> np.ndarray:

@@ -1,4 +1,5 @@
-"""Vectorised total-Lagrangian assembly of the mixed u-p solid (Q2 displacement, P1-disc pressure).
+"""Vectorised total-Lagrangian assembly of the mixed u-p solid (quadratic displacement, P1-disc
+pressure) on hexahedra, quadrilaterals, tetrahedra and triangles.
 
 Weak form.  With the displacement u (quadratic, continuous) and the pressure p (linear,
 discontinuous per element: 1, x - x_c, y - y_c[, z - z_c]) the potential
@@ -14,10 +15,17 @@ and its consistent tangent is the symmetric saddle-point matrix
     K_pp = int d^2Psi/dp^2 dp Dp dV   (zero for the incompressible LCE).
 
 Q2/P1disc is inf-sup stable, so det F_e = 1 holds in the element mean and moments and the
-pressure is free of checkerboards; it is the element the design names.  Plane strain and
-generalised plane strain use the same 3x3 law with F_33 prescribed (1, or the eigen-stretch
-G_33 so that the out-of-plane stretch follows eq. 1).  Plane stress uses the displacement-only
-law with F_e,33 eliminated (no pressure field).
+pressure is free of checkerboards; it is the element the design names.  On simplices the
+displacement is the conforming Crouzeix-Raviart element (P2 enriched by face bubbles and the
+interior bubble: 15 nodes on a tetrahedron, 7 on a triangle) with the same element-local P1
+pressure: the classical stable pair with a discontinuous linear pressure.  Plain P2/P1disc is
+*not* inf-sup stable (in 3D its discrete inf-sup constant decays with h; measured in
+``docs/elements.md``) and is selectable (``element="p2"``) only to show that failure.
+
+Plane strain and generalised plane strain use the same 3x3 law with F_33 prescribed (1, or the
+eigen-stretch G_33 so that the out-of-plane stretch follows eq. 1).  Plane stress uses the
+displacement-only law with F_e,33 eliminated (no pressure field).  The eigen-stretch G is one
+tensor per element, or one per quadrature point (director and temperature fields).
 
 Why not scikit-fem's BilinearForm: assembling the hyperelastic tangent through a generic form
 evaluates one scalar expression per pair of basis functions; contracting the tangent with the
@@ -30,7 +38,24 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from skfem import CellBasis, ElementHex1, ElementHex2, ElementQuad1, ElementQuad2, MeshHex, MeshQuad
+from skfem import (
+    CellBasis,
+    ElementHex1,
+    ElementHex2,
+    ElementQuad1,
+    ElementQuad2,
+    ElementTetCCR,
+    ElementTetP1,
+    ElementTetP2,
+    ElementTriP1,
+    ElementTriP2,
+    MeshHex,
+    MeshQuad,
+    MeshTet,
+    MeshTri,
+)
+from skfem.element.element_h1 import ElementH1
+from skfem.refdom import RefTri
 
 from lce_cli.material.neo_hookean import (
     MixedResponse,
@@ -40,35 +65,111 @@ from lce_cli.material.neo_hookean import (
 )
 
 KINEMATICS = ("3d", "plane_strain", "generalized_plane_strain", "plane_stress")
+SIMPLEX_ELEMENTS = ("ccr", "p2")
+
+# Quadrature orders of the cell rules (scikit-fem's ``intorder``; measured, docs/elements.md).
+# Q2 hex/quad: Gauss order 4 (3 points per direction), as since the foundation: exact for the
+# small-strain stiffness on affine cells.  CCR tetrahedron: skfem's tetrahedral rule "7" (Keast,
+# 24 points, positive weights) is exact to degree 6 only (skfem's "6" to 5, "5" and "4" to 4,
+# "4" with a negative weight): it is the smallest positive rule exact for the small-strain
+# stiffness (gradients of degree 3) and the P1 pressure coupling on straight-sided tetrahedra.
+# CCR triangle: order 4, 6 points with positive weights, exact for its stiffness (gradients of
+# degree 2).  Positive weights matter for the stability analysis: a negative weight can make a
+# point's tangent count against the inertia.
+DEFAULT_INTORDER = {"hex": 4, "quad": 4, "tet": 7, "tri": 4}
+
+
+class ElementTriCCRNodal(ElementH1):
+    """Conforming Crouzeix-Raviart triangle (P2 + cubic bubble) in the *nodal* basis.
+
+    scikit-fem's ``ElementTriCCR`` (= ``ElementTriP2B``) is hierarchical: its bubble dof has no
+    location (``doflocs`` NaN), so dofs picked by coordinate and nodal interpolation would be
+    wrong there.  Here every basis function is Lagrangian at the vertices, edge midpoints and
+    the centroid, phi_i = phi_i^P2 - phi_i^P2(c) b with b = 27 x y (1 - x - y) (b(c) = 1),
+    like skfem's ``ElementTetCCR``; the space is the same.
+    """
+
+    nodal_dofs = 1
+    facet_dofs = 1
+    interior_dofs = 1
+    dim = 2
+    maxdeg = 3
+    dofnames = ["u", "u", "u"]
+    doflocs = np.array([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0],
+                        [0.5, 0.0], [0.5, 0.5], [0.0, 0.5],
+                        [1.0 / 3.0, 1.0 / 3.0]])
+    refdom = RefTri
+    _P2_AT_CENTROID = (-1.0 / 9.0,) * 3 + (4.0 / 9.0,) * 3
+
+    def lbasis(self, X, i):
+        x, y = X
+        bubble = 27.0 * x * y * (1.0 - x - y)
+        dbubble = 27.0 * np.array([y * (1.0 - x - y) - x * y, x * (1.0 - x - y) - x * y])
+        if i == 6:
+            return bubble, dbubble
+        if not 0 <= i < 6:
+            self._index_error()
+        phi, dphi = ElementTriP2().lbasis(X, i)
+        weight = self._P2_AT_CENTROID[i]
+        return phi - weight * bubble, dphi - weight * dbubble
+
+
+def _element_for(mesh, order: int, element: str | None):
+    """(element, dimension, kind) for the mesh type, the order and the simplex element name."""
+    if isinstance(mesh, (MeshHex, MeshQuad)):
+        if element is not None:
+            raise ValueError(f"element={element!r} is for tetrahedral/triangular meshes")
+        if isinstance(mesh, MeshHex):
+            return (ElementHex2() if order == 2 else ElementHex1()), 3, "hex"
+        return (ElementQuad2() if order == 2 else ElementQuad1()), 2, "quad"
+    if isinstance(mesh, (MeshTet, MeshTri)):
+        tet = isinstance(mesh, MeshTet)
+        if order == 1:
+            return (ElementTetP1() if tet else ElementTriP1()), (3 if tet else 2), \
+                ("tet" if tet else "tri")
+        element = element or "ccr"
+        if element not in SIMPLEX_ELEMENTS:
+            raise ValueError(f"element must be one of {SIMPLEX_ELEMENTS}, got {element!r}")
+        if tet:
+            return (ElementTetCCR() if element == "ccr" else ElementTetP2()), 3, "tet"
+        return (ElementTriCCRNodal() if element == "ccr" else ElementTriP2()), 2, "tri"
+    raise TypeError("the mixed assembler takes a MeshHex or MeshTet (3d), or a MeshQuad or "
+                    "MeshTri (2d)")
 
 
 @dataclass
 class ElementFields:
-    """Per-element material and eigen-stretch data (broadcast over quadrature points)."""
+    """Per-element material and eigen-stretch data.
+
+    ``eigen_stretch`` is (3, 3, ne), one G per element broadcast over its quadrature points
+    (uniform director and temperature in each region), or (3, 3, ne, nq), a G at every
+    quadrature point (director and temperature fields)."""
 
     shear_modulus: np.ndarray  # (ne,)
     inv_bulk: np.ndarray  # (ne,)  1/kappa, 0 = incompressible
-    eigen_stretch: np.ndarray  # (3, 3, ne)
+    eigen_stretch: np.ndarray  # (3, 3, ne) or (3, 3, ne, nq)
 
 
 class MixedAssembler:
     """Residual and tangent of the mixed solid on one mesh, vectorised over elements and points."""
 
-    def __init__(self, mesh, kinematics: str = "3d", intorder: int = 4, chunk: int = 512,
-                 order: int = 2, displacement_only: bool = False):
-        """``order=1, displacement_only=True`` is the classic locking element (Q1, no pressure
-        field, volumetric energy evaluated pointwise): kept only to show what Q2/P1disc avoids."""
+    def __init__(self, mesh, kinematics: str = "3d", intorder: int | None = None,
+                 chunk: int = 512, order: int = 2, displacement_only: bool = False,
+                 element: str | None = None):
+        """``order=1, displacement_only=True`` is the classic locking element (Q1/P1, no
+        pressure field, volumetric energy evaluated pointwise): kept only to show what the
+        mixed elements avoid.  ``element`` picks the simplex displacement: ``"ccr"`` (default,
+        stable) or ``"p2"`` (plain P2, unstable with P1-disc in 3D: only to show the failure).
+        ``intorder`` defaults to :data:`DEFAULT_INTORDER` of the cell type."""
         if kinematics not in KINEMATICS:
             raise ValueError(f"kinematics must be one of {KINEMATICS}, got {kinematics!r}")
-        if isinstance(mesh, MeshHex):
-            element, dim = (ElementHex2() if order == 2 else ElementHex1()), 3
-        elif isinstance(mesh, MeshQuad):
-            element, dim = (ElementQuad2() if order == 2 else ElementQuad1()), 2
-        else:
-            raise TypeError("the mixed assembler takes a MeshHex (3d) or a MeshQuad (2d)")
+        element, dim, self.cell_type = _element_for(mesh, order, element)
         if (dim == 3) != (kinematics == "3d"):
             raise ValueError(f"a {dim}D mesh does not fit kinematics {kinematics!r}")
+        if intorder is None:
+            intorder = DEFAULT_INTORDER[self.cell_type]
         self.mesh, self.kinematics, self.dim, self.chunk = mesh, kinematics, dim, chunk
+        self.intorder = intorder
         self.basis = CellBasis(mesh, element, intorder=intorder)
         self.n_nodes = self.basis.N
         self.grad = np.array([phi[0].grad for phi in self.basis.basis])  # (a, J, e, q)
@@ -94,6 +195,43 @@ class MixedAssembler:
         self._u_index = dim * self.node_dofs[:, None, :] + np.arange(dim)[None, :, None]
 
     # ------------------------------------------------------------------ helpers
+    @property
+    def simplex(self) -> bool:
+        return self.cell_type in ("tet", "tri")
+
+    def point_coordinates(self, elements=slice(None)) -> np.ndarray:
+        """Reference coordinates (3, ne, nq) of the quadrature points of ``elements`` (an index
+        array or slice), where director and temperature fields are evaluated; z = 0 on a 2D
+        mesh (the x-y plane), so the 3-vector patterns of :mod:`lce_cli.material.fields`
+        apply unchanged."""
+        x = np.asarray(self.basis.global_coordinates())[:, elements]
+        if self.dim == 3:
+            return x
+        return np.concatenate([x, np.zeros((1,) + x.shape[1:])])
+
+    def interpolate_vertex_values(self, values: np.ndarray, elements=slice(None)) -> np.ndarray:
+        """(ne, nq) values at the quadrature points of ``elements`` of a field given at the mesh
+        vertices (n_vertices,), interpolated linearly (P1 / Q1 on the mesh as drawn): a
+        per-node temperature read from the mesh file.  Linear interpolation keeps the values
+        within the vertex values' range (the weights are a partition of unity, >= 0)."""
+        values = np.asarray(values, dtype=float)
+        if values.shape != (self.mesh.nvertices,):
+            raise ValueError(f"vertex values must have shape ({self.mesh.nvertices},), "
+                             f"got {values.shape}")
+        linear = {"hex": ElementHex1, "quad": ElementQuad1, "tet": ElementTetP1,
+                  "tri": ElementTriP1}[self.cell_type]()
+        basis = CellBasis(self.mesh, linear, quadrature=(self.basis.X, self.basis.W))
+        return np.asarray(basis.interpolate(values))[elements]
+
+    def mass_basis(self) -> CellBasis:
+        """The displacement basis with a rule exact for the consistent mass on straight-sided
+        cells (degree 2 maxdeg).  The Q2 cell rule is already exact for it; the CCR
+        tetrahedron's stiffness rule (15 points) is not, and the mass is the stability
+        metric, so it gets its own rule."""
+        if not self.simplex:
+            return self.basis
+        return CellBasis(self.mesh, self.basis.elem, intorder=2 * self.basis.elem.maxdeg)
+
     def _pressure_basis(self) -> np.ndarray:
         """P1-disc basis 1, (x - x_c)/h at the points (physical coordinates: stable on any hex)."""
         if self.pressure_per_element == 0:
@@ -123,38 +261,47 @@ class MixedAssembler:
         return grad_u + np.eye(self.dim)[:, :, None, None]
 
     def _full_F(self, F: np.ndarray, eigen_stretch: np.ndarray) -> np.ndarray:
+        """The 3x3 F at the points: F itself in 3D, the in-plane F with F_33 = 1 (plane strain)
+        or G_33 (generalised plane strain) in 2D; G may be per element or per point."""
         if self.dim == 3:
             return F
         F3 = np.zeros((3, 3) + F.shape[2:])
         F3[:2, :2] = F
         if self.kinematics == "generalized_plane_strain":
-            F3[2, 2] = eigen_stretch[2, 2][:, None]
+            G33 = eigen_stretch[2, 2]
+            F3[2, 2] = G33[:, None] if G33.ndim == 1 else G33
         else:
             F3[2, 2] = 1.0
         return F3
+
+    @staticmethod
+    def _eigen_stretch_at_points(G: np.ndarray):
+        """(G_inv, det G, G) broadcastable over (e, q): per-element G (3, 3, e) gains a point
+        axis, per-point G (3, 3, e, q) is used as is."""
+        if G.ndim == 3:
+            G_inv = np.moveaxis(np.linalg.inv(np.moveaxis(G, -1, 0)), 0, -1)
+            det_G = np.linalg.det(np.moveaxis(G, -1, 0))[:, None]
+            return G_inv[:, :, :, None], det_G, G[:, :, :, None]
+        moved = np.moveaxis(G, (0, 1), (-2, -1))  # (e, q, 3, 3)
+        G_inv = np.moveaxis(np.linalg.inv(moved), (-2, -1), (0, 1))
+        return G_inv, np.linalg.det(moved), G
 
     def response(self, full_state, fields: ElementFields, elements=slice(None),
                  with_tangent: bool = True):
         """Material response at the points of ``elements`` (a slice or index array)."""
         # gather only this chunk's dofs (split() of the whole mesh per chunk is quadratic)
         F = self._chunk_F(full_state[self._u_index[:, :, elements]], elements)
-        G = fields.eigen_stretch[:, :, elements]
-        G_inv = np.moveaxis(np.linalg.inv(np.moveaxis(G, -1, 0)), 0, -1)
-        det_G = np.linalg.det(np.moveaxis(G, -1, 0))[:, None]
+        G_inv, det_G, G = self._eigen_stretch_at_points(fields.eigen_stretch[:, :, elements])
         mu = fields.shear_modulus[elements][:, None]
         if self.kinematics == "plane_stress":
-            return plane_stress_neo_hookean(
-                F, G_inv[:2, :2, :, None], det_G, G[2, 2][:, None], mu, with_tangent
-            )
+            return plane_stress_neo_hookean(F, G_inv[:2, :2], det_G, G[2, 2], mu, with_tangent)
         F3 = self._full_F(F, G)
         inv_bulk = fields.inv_bulk[elements][:, None]
         if self.displacement_only:
-            return self._pointwise_volumetric(F3, G_inv[:, :, :, None], det_G, mu, inv_bulk,
-                                              with_tangent)
+            return self._pointwise_volumetric(F3, G_inv, det_G, mu, inv_bulk, with_tangent)
         p_local = full_state[self.n_u :].reshape(self.n_elements, -1)[elements].T
         pressure = np.einsum("me,meq->eq", p_local, self.pressure_basis[:, elements])
-        return mixed_neo_hookean(F3, G_inv[:, :, :, None], det_G, pressure, mu, inv_bulk,
-                                 with_tangent)
+        return mixed_neo_hookean(F3, G_inv, det_G, pressure, mu, inv_bulk, with_tangent)
 
     @staticmethod
     def _pointwise_volumetric(F, G_inv, det_G, mu, inv_bulk, with_tangent):
