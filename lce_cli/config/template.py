@@ -132,15 +132,16 @@ def _entry_lines(name: str, info: FieldInfo, value: Any, skip: tuple[str, ...] =
     return lines
 
 
-# The example mesh the mesh template points at: the microvalve's beam (valve.geo of lce's
-# tests/data/meshes; cases/mesh_microvalve.geo is the same beam): volume beam, surfaces ends
-# (x = +-1.95 mm) and sides (y = +-0.15 mm), in mm. The walls are the microvalve's channel.
+# The example mesh the mesh template points at: the microvalve's beam of
+# cases/mesh_microvalve.geo (tests/data/meshes/valve.geo is a coarse copy): x in [0, 3.9] mm,
+# y in [0, 0.3] mm, z in [0, 0.63] mm; volume beam, surfaces clamp_left/right (x = 0, L),
+# side_minus/plus (y = 0, b), bottom, top. The walls are the microvalve's channel (gap 0.35 mm).
 def _mesh_template_regions() -> list[str]:
     return [
         _line("", "geometry", "", "the mesh file"),
         _line("  ", "mesh", "valve.msh", "your mesh, relative to this file"),
-        "  # a gmsh .msh (gmsh -3 valve.geo -o valve.msh), any meshio format (.vtu, .xdmf,",
-        "  # .med, ...) or the gmsh .geo itself (meshed on reading)",
+        "  # a gmsh .msh (lce's example: gmsh -3 cases/mesh_microvalve.geo -o valve.msh), any",
+        "  # meshio format (.vtu, .xdmf, .med, ...) or the gmsh .geo itself (meshed on reading)",
         _line("  ", "unit", "mm", "length unit of the mesh coordinates "
               "[one of: m | cm | mm | um | nm]"),
         "",
@@ -163,14 +164,15 @@ def _mesh_template_regions() -> list[str]:
         "  # films: {top: {thickness: 986 nm, E: 3.25 GPa, nu: 0.32}}",
         "",
         _line("", "boundaries", "", "boundary surface -> condition"),
-        _line("  ", "ends", "clamp", "every displacement component zero"),
+        _line("  ", "clamp_left", "clamp", "every displacement component zero"),
+        _line("  ", "clamp_right", "clamp", "the other end of the beam"),
         "  # {symmetry: x|y|z}: u along it zero on a mirror plane (the analysis uses the mirror)",
         "  # {roller: x|y|z}: u along it zero; {displacement: [0, null, 0.1 mm]}: prescribed",
         "  # (null = free), ramped with the heating; {pressure: 2 kPa}: follower, ramped likewise",
         "",
         _line("", "walls", "", "rigid planes, penalty contact: the microvalve's channel"),
-        "  - {point: [0, 0.5 mm, 0], normal: [0, -1, 0], penalty: auto, surface: sides}",
-        "  - {point: [0, -0.5 mm, 0], normal: [0, 1, 0], penalty: auto, surface: sides}",
+        "  - {point: [0, -0.35 mm, 0], normal: [0, 1, 0], penalty: auto, surface: side_minus}",
+        "  - {point: [0, 0.65 mm, 0], normal: [0, -1, 0], penalty: auto, surface: side_plus}",
         "  # normal: toward the body; penalty: auto or N/m^3; surface: the boundary surface that",
         "  # may touch (default: the whole boundary); walls: [] for none",
         "",
@@ -187,8 +189,8 @@ def mesh_case_template() -> str:
     lines = [
         f"# lce case: mesh - {SCENE_TITLES['mesh']}",
         f"# Written by `lce init mesh` (lce {__version__}) for the microvalve's beam as a mesh",
-        "# (valve.geo: gmsh -3 valve.geo -o valve.msh); replace the mesh and the region names",
-        "# with yours. Plain numbers are SI (m, Pa, N/m^3); strings may carry a unit: '3.9 mm',",
+        "# (cases/mesh_microvalve.geo); replace the mesh and the region names with yours.",
+        "# Plain numbers are SI (m, Pa, N/m^3); strings may carry a unit: '3.9 mm',",
         "# '60kPa', '400 nm'. Temperatures: plain numbers are °C, or strings like '325.65 K'.",
         "# Check: `lce check mesh.yaml`.",
         "",

@@ -151,9 +151,63 @@ length_wrong_dimension.yaml:
 list_instead_of_mapping.yaml:
   exit: 2
   fragment: must be a mapping
+mesh_2d_with_model_3d.yaml:
+  exit: 2
+  fragment: 'model: ''3d'' needs a tetrahedral or hexahedral mesh, but plate_tri.msh is a 2D'
+mesh_bad_boundary_kind.yaml:
+  exit: 2
+  fragment: 'boundaries.clamp_left: ''clmap'' is not allowed; did you mean ''clamp''? choose clamp,
+    {symmetry: x|y|z}, {roller: x|y|z}'
+mesh_bad_director_key.yaml:
+  exit: 2
+  fragment: 'materials.beam.director.form: unknown key for pattern splay_bend; did you mean
+    ''from''?'
+mesh_bad_director_pattern.yaml:
+  exit: 2
+  fragment: 'materials.beam.director.pattern: ''twisted'' is not a director pattern'
+mesh_cell_data_missing.yaml:
+  exit: 2
+  fragment: 'materials.all.director.cell_data: no cell data ''directr'' in box_fields.vtu; did
+    you mean ''director''?'
+mesh_contact_section.yaml:
+  exit: 2
+  fragment: 'contact.enabled: scene mesh gives its rigid walls as a list'
+mesh_file_missing.yaml:
+  exit: 2
+  fragment: 'geometry.mesh: mesh file not found'
+mesh_file_unreadable.yaml:
+  exit: 2
+  fragment: 'geometry.mesh: cannot read not_a_mesh.msh as a gmsh or ansys mesh'
+mesh_geometry_missing.yaml:
+  exit: 2
+  fragment: 'geometry: required key is missing; give the mesh file'
+mesh_interface_as_boundary.yaml:
+  exit: 2
+  fragment: 'boundaries.interface: ''interface'' of two_layer_tet.msh is an interface inside
+    the mesh'
+mesh_missing_material.yaml:
+  exit: 2
+  fragment: 'materials: the volume region ''upper'' of two_layer_tet.msh has no material'
+mesh_neo_hookean_with_director.yaml:
+  exit: 2
+  fragment: 'materials.upper.director: not used by type neo_hookean'
+mesh_point_data_in_range.yaml:
+  exit: 0
+  fragment: 'ok (scene mesh, model 3d)'
+mesh_point_data_out_of_range.yaml:
+  exit: 2
+  fragment: 'temperature.field.point_data: ''T'' ranges from 30 to 80 °C, outside [52.4, 80.5]'
 mesh_refinement_1000.yaml:
   exit: 2
   fragment: 'mesh.refinement: 1000: an estimated'
+mesh_region_misspelt.yaml:
+  exit: 2
+  fragment: 'boundaries.clamp_lft: no boundary surface ''clamp_lft'' in valve.msh; did you mean
+    ''clamp_left''? its boundary surfaces: bottom, clamp_left, clamp_right, side_minus, side_plus,
+    top'
+mesh_wall_surface_unknown.yaml:
+  exit: 2
+  fragment: 'walls[0].surface: no boundary surface ''side'' in valve.msh'
 microvalve_cooling_ramp.yaml:
   exit: 0
   fragment: ok (scene microvalve

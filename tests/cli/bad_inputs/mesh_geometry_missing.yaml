@@ -1,0 +1,4 @@
+# scene mesh without its mesh file
+scene: mesh
+materials:
+  beam: {type: lce}
