@@ -303,6 +303,10 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
         checks.note(f"no instability up to T_final = {load.temperature_at(1.0):.2f} degC: the"
                     " lowest eigenvalue of every symmetry class"
                     f" ({', '.join(critical['views'])}) stays positive")
+        if math.isfinite(critical["T_critical_linear"]):
+            checks.note(f"the linearised prediction T_critical_linear ="
+                        f" {critical['T_critical_linear']:.3f} degC (buckling about the"
+                        " reference state) is not confirmed along the path")
     else:
         unknowns = estimated_refined_size(body)
         if unknowns <= ERROR_ESTIMATE_MAX_UNKNOWNS:
@@ -481,8 +485,9 @@ def stress_extremes(problem: FEProblem, full: np.ndarray, s: float) -> dict[str,
 
 
 def reactions(body: MeshBody, problem: FEProblem, full: np.ndarray, s: float) -> dict:
-    """Support forces of the clamps and prescribed displacements, summed per region and
-    component (N; N/m in 2D): the full residual at their dofs."""
+    """Support forces of the clamps and prescribed displacements on the body, summed per
+    region and component (N; N/m in 2D): the full residual f_int - f_ext at their dofs (what
+    the support must add for equilibrium; + along the axis pushes the body that way)."""
     boundaries = [b for b in body.spec.boundaries if b.kind in ("clamp", "displacement")
                   and b.region in body.regions.surfaces]
     if not boundaries:
@@ -591,6 +596,38 @@ def _refine_contact(problem, walls, point_a, point_b, load, options, iterations:
     return load.temperature_at(s_b - c_b * (s_b - s_a) / (c_b - c_a))
 
 
+class GuardedClassWatch(ClassWatch):
+    """:class:`ClassWatch` whose location of a secondary crossing may fail (Newton at a state
+    interpolated inside the inertia bracket, far along a contact path) without ending the
+    run: the crossing is then reported at the bracket's end, with a note."""
+
+    def __call__(self, s: float, state: np.ndarray) -> float:
+        from lce_cli.analysis.postbuckling import locate_secondary, lowest_eigenvalue_of
+        from lce_cli.solver.errors import SolverError
+
+        counts = []
+        for label, watch in self.watches.items():
+            counts.append(watch(s, state))
+            if watch.bracket is not None and label not in self.located:
+                lowest = lowest_eigenvalue_of(self.problem, self.views[label])
+                try:
+                    found = locate_secondary(watch, self._newton,
+                                             lambda x, t, f=lowest: f(x, t)[0], self._tolerance)
+                except SolverError:
+                    found = None
+                    self.unlocated.append(label)
+                self.located[label] = found[0] if found is not None else s
+                watch.bracket = "located"
+        known = [c for c in counts if c is not None]
+        return float(sum(known)) if known else math.nan
+
+    @property
+    def unlocated(self) -> list[str]:
+        if not hasattr(self, "_unlocated"):
+            self._unlocated: list[str] = []
+        return self._unlocated
+
+
 def buckled_path(case, post: PostBuckling, recorder, scene: Scene, events: Events) -> dict:
     """The post-buckling path with the walls, recorded and checkpointed (``path``), the other
     classes watched by inertia, first contact located on the wall-free twin problem."""
@@ -604,7 +641,8 @@ def buckled_path(case, post: PostBuckling, recorder, scene: Scene, events: Event
     scene.problem = problem
     solvers = PathSolvers.from_case(case)
     classes = body.classes()
-    watch = ClassWatch(problem, {c.label: body.problem(c, walls=walls, stability_only=True)
+    watch = GuardedClassWatch(problem, {c.label: body.problem(c, walls=walls,
+                                                              stability_only=True)
                                  for c in classes[1:]}, inertia,
                        lambda x, s: solvers.newton(problem, x, s), load_tolerance(case, load))
     track = Track()
@@ -649,7 +687,9 @@ def buckled_path(case, post: PostBuckling, recorder, scene: Scene, events: Event
         events.add("secondary_bifurcation", secondary[0],
                    f"the followed branch loses stability at T = {result['T_secondary']:.3f}"
                    f" degC (secondary bifurcation, class {secondary[1]}); the path beyond it"
-                   " is the unstable continuation")
+                   " is the unstable continuation"
+                   + (" (located to the step only: Newton failed inside the bracket)"
+                      if secondary[1] in watch.unlocated else ""))
     return result
 
 
@@ -659,14 +699,21 @@ def heating_path(case, scene: Scene, recorder, events: Events) -> dict:
     body: MeshBody = scene.info["body"]
     walls = scene.info["walls"]
     problem = scene.problem
+    free = body.problem() if walls else None
     track = Track()
     load = scene.load
+    last: dict = {"point": None}
+    options = newton_options(case)
 
     def quantities(state, s):
         values = path_values(body, problem, walls, problem.full_state(state, s), s)
         T = load.temperature_at(s)
-        if values["contact_force"] > 0 and not math.isfinite(track.data["T_first_contact"]):
-            track.data["T_first_contact"] = T
+        if (free is not None and values["contact_force"] > 0
+                and not math.isfinite(track.data["T_first_contact"])):
+            track.data["T_first_contact"] = (
+                _refine_contact(free, walls, last["point"], (s, state), load, options)
+                if last["point"] is not None else T)
+        last["point"] = (s, state.copy()) if values["contact_force"] == 0 else None
         track.update(values, s, events, T)
         return values
 

@@ -1,0 +1,363 @@
+"""Regression: scene mesh on coarse hexahedral meshes built here with scikit-fem.
+
+Expected values come from independent routes:
+* the built-in microvalve's critical point on the identical mesh (the 1/8 beam with the same
+  graded divisions, the three mid-planes declared as symmetry boundaries): the same fundamental
+  path, classes and eigenproblems, so T_critical agrees to 1e-6 K (measured: bit-identical);
+* a half beam with a declared mid-width symmetry against the whole beam without any: the union
+  of the two class spectra is the whole model's spectrum, so T_critical agrees to the critical
+  point's tolerance (both located to 2.5e-5 K here);
+* a free block: a homogeneous stress-free state F = R G (eq. 1 with a tilted director), so the
+  right Cauchy-Green tensor is G^2 to round-off and the stress vanishes (3-2-1 support);
+* incompressible neo-Hookean uniaxial stress: a prescribed stretch lambda gives the nominal
+  force mu (lambda - lambda^-2) A; a follower pressure p on the end face gives the Cauchy stress
+  -p, i.e. mu (lambda^2 - 1/lambda) = -p, and the resultant p A / lambda on the shrunk face;
+* contact: the penetration is a small part of the element (penalty 100 E / h).
+"""
+
+from __future__ import annotations
+
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+from skfem import MeshHex
+
+from lce_cli.config import CaseError, load_case
+from lce_cli.results import read_results
+from lce_cli.scenes.mesh import analyse, build_scene, critical_point
+from lce_cli.scenes.mesh.spec import (
+    BoundarySpec,
+    FilmSpec,
+    MaterialSpec,
+    MeshRegions,
+    MeshSceneSpec,
+    WallSpec,
+)
+
+LCE_E = 60e3
+
+
+def settings(overrides: list[str] | None = None, **analysis):
+    """The case sections the scene reads (lce curve, temperature ramp, analysis), from a
+    validated built-in case: the mesh scene's spec is built here, not from a mesh file."""
+    case = load_case("cases/microvalve.yaml", ["mesh.refinement=1", *(overrides or [])])
+    return SimpleNamespace(scene="mesh", model="3d", lce=case.lce, temperature=case.temperature,
+                           analysis=case.analysis.model_copy(update=analysis), mesh=case.mesh,
+                           output=case.output)
+
+
+def run(spec: MeshSceneSpec, case, out):
+    """build_scene + analyse with the real results writer and recorder."""
+    from lce_cli.pipeline import Recorder
+    from lce_cli.results import ResultsWriter
+
+    scene = build_scene(spec, case)
+    writer = ResultsWriter(out, {"scene": "mesh"}, scene.points, scene.cells, scene.cell_type,
+                           scene="mesh")
+    with writer:
+        result = analyse(scene, case, Recorder(writer, scene, case))
+    return scene, result
+
+
+def facets(mesh, predicate):
+    return mesh.facets_satisfying(predicate, boundaries_only=True)
+
+
+def box(nx, ny, nz, size=(1e-3, 0.5e-3, 0.8e-3), x=None):
+    lengths = [np.linspace(0.0, s, n + 1) for s, n in zip(size, (nx, ny, nz), strict=True)]
+    if x is not None:
+        lengths[0] = x
+    return MeshHex.init_tensor(*lengths)
+
+
+def lce(region="all", director=(0.0, 0.0, 1.0), nu=0.5):
+    return MaterialSpec(region, "lce", LCE_E, nu, list(director))
+
+
+# ----------------------------------------------------------------------------- the microvalve
+def microvalve_eighth(case):
+    """The built-in microvalve's 1/8 mesh (graded toward the clamp) with its regions."""
+    from lce_cli.scenes import microvalve
+
+    counts, g = microvalve.divisions(case), case.geometry
+    x = microvalve.graded_nodes(g.length / 2, counts["x"], case.mesh.grading)
+    y = np.linspace(0.0, g.width / 2, counts["y"] // 2 + 1)
+    z = np.linspace(0.0, g.height / 2, counts["z"] + 1)
+    mesh = MeshHex.init_tensor(x, y, z)
+    tol = 1e-9 * g.length
+    regions = MeshRegions(mesh, {"beam": np.arange(mesh.nelements)}, {
+        "ends": facets(mesh, lambda p: np.abs(p[0]) < tol),
+        "midspan": facets(mesh, lambda p: np.abs(p[0] - g.length / 2) < tol),
+        "midwidth": facets(mesh, lambda p: np.abs(p[1] - g.width / 2) < tol),
+        "midheight": facets(mesh, lambda p: np.abs(p[2] - g.height / 2) < tol),
+        "side": facets(mesh, lambda p: np.abs(p[1]) < tol)})
+    return MeshSceneSpec(regions, "3d", {"beam": lce("beam")}, [
+        BoundarySpec("ends", "clamp"), BoundarySpec("midspan", "symmetry", 0),
+        BoundarySpec("midwidth", "symmetry", 1), BoundarySpec("midheight", "symmetry", 2)])
+
+
+def test_microvalve_critical_point_matches_the_built_in_scene():
+    from lce_cli.scenes import microvalve
+
+    overrides = ["analysis.critical_tolerance=1e-4"]
+    built_in_case = load_case("cases/microvalve.yaml", ["mesh.refinement=1", *overrides])
+    built_in = microvalve.critical_point(built_in_case)
+    case = settings(overrides)
+    scene = build_scene(microvalve_eighth(built_in_case), case)
+    mine = critical_point(scene.info["body"], case, scene.load)
+    assert mine["T_critical"] == pytest.approx(built_in["T_critical"], abs=1e-6)
+    assert mine["T_critical_linear"] == pytest.approx(built_in["T_critical_linear"], abs=1e-6)
+    assert mine["critical_mode"] == "antisymmetric_midwidth"  # the built-in's "sideways"
+    assert built_in["critical_mode"] == "sideways"
+    assert len(mine["views"]) == 8  # 2^3 parity classes
+
+
+@pytest.mark.slow
+def test_microvalve_post_buckling_with_walls_matches_the_built_in_scene(tmp_path):
+    """The whole run: the post-buckling model mirrored across mid-width, the wall's image
+    added, first contact and the secondary bifurcation as the built-in scene's (~25 s)."""
+    from lce_cli import run_case
+
+    built_in = run_case("cases/microvalve.yaml", out=tmp_path / "built_in", overrides=[
+        "mesh.refinement=1", "output.plots=false", "analysis.critical_tolerance=1e-4"])
+    case = settings(["analysis.critical_tolerance=1e-4"])
+    spec = microvalve_eighth(load_case("cases/microvalve.yaml", ["mesh.refinement=1"]))
+    spec.walls = [WallSpec((0.0, -0.35e-3, 0.0), (0.0, 1.0, 0.0), "auto")]
+    _, result = run(spec, case, tmp_path / "mesh")
+    q, ref = result.quantities, built_in["quantities"]
+    assert result.extra["mirrored_across"] == ["midwidth"]
+    assert len(result.extra["penalty"]) == 2  # the wall and its mirror image
+    assert q["T_first_contact"] == pytest.approx(ref["T_first_contact"], abs=0.01)
+    assert q["T_secondary"] == pytest.approx(ref["T_secondary"], abs=0.01)
+    assert q["max_penetration"] == pytest.approx(ref["max_penetration"], rel=0.01)
+
+
+# ----------------------------------------------------------------------------- symmetry
+def beam(nx, ny, nz, width, symmetric: bool):
+    """A clamped beam 3.9 x 0.3 x 0.63 mm (director along the height), whole or its half
+    y <= b/2 with the mid-width plane declared as a symmetry boundary."""
+    L, b, H = 3.9e-3, 0.3e-3, 0.63e-3
+    mesh = box(nx, ny, nz, size=(L, width, H))
+    tol = 1e-9 * L
+    surfaces = {"ends": facets(mesh, lambda p: (np.abs(p[0]) < tol) | (np.abs(p[0] - L) < tol))}
+    boundaries = [BoundarySpec("ends", "clamp")]
+    if symmetric:
+        surfaces["midwidth"] = facets(mesh, lambda p: np.abs(p[1] - b / 2) < tol)
+        boundaries.append(BoundarySpec("midwidth", "symmetry", 1))
+    regions = MeshRegions(mesh, {"beam": np.arange(mesh.nelements)}, surfaces)
+    return MeshSceneSpec(regions, "3d", {"beam": lce("beam")}, boundaries)
+
+
+def test_declared_symmetry_gives_the_whole_model_and_reports_both_classes(tmp_path):
+    case = settings(["analysis.critical_tolerance=1e-4"], stop_after="critical")
+    _, whole = run(beam(8, 2, 2, 0.3e-3, symmetric=False), case, tmp_path / "whole")
+    _, half = run(beam(8, 1, 2, 0.15e-3, symmetric=True), case, tmp_path / "half")
+    assert half.quantities["T_critical"] == pytest.approx(whole.quantities["T_critical"],
+                                                          abs=1e-4)
+    assert whole.extra["critical_mode"] == "first_mode"
+    assert half.extra["critical_mode"] == "antisymmetric_midwidth"
+    classes = half.extra["stability_classes"]
+    assert set(classes) == {"fundamental", "antisymmetric_midwidth"}
+    assert classes["antisymmetric_midwidth"]["T_crossing"] == pytest.approx(
+        half.quantities["T_critical"], abs=1e-9)
+    assert classes["fundamental"]["eigenvalue_at_critical"] > 0
+    assert half.extra["stopped_after"] == "critical"
+    # the refined mesh's error estimate of the run mesh's value (Richardson, p = 2)
+    refined = half.quantities["T_critical_refined"]
+    assert half.quantities["T_critical_error_estimate"] == pytest.approx(
+        abs(refined - half.quantities["T_critical"]) * 4 / 3, rel=1e-12)
+
+
+def test_a_director_that_breaks_the_declared_symmetry_is_warned_and_held_as_a_roller():
+    spec = beam(8, 1, 2, 0.15e-3, symmetric=True)
+    spec.materials["beam"] = lce("beam", director=(0.0, 1.0, 1.0))
+    scene = build_scene(spec, settings())
+    body = scene.info["body"]
+    assert body.planes == [] and body.rollers == ("midwidth",)
+    (warning,) = scene.info["warnings"]
+    assert "'midwidth'" in warning and "broken by the director" in warning
+    assert "cannot represent the other side" in warning
+    nodes = np.setdiff1d(body.nodes_of("midwidth"), body.nodes_of("ends"))
+    fixed = set(body.constraints().fixed.tolist())
+    assert all(3 * n + 1 in fixed for n in nodes) and not any(3 * n in fixed for n in nodes)
+
+
+# ----------------------------------------------------------------------------- free block
+def test_free_block_with_a_tilted_director_is_stress_free_with_eq1_stretches(tmp_path):
+    """No boundary at all: the 3-2-1 support; a distorted mesh, so the homogeneous solution is
+    not a property of a regular grid."""
+    director = np.array([1.0, 1.0, 2.0]) / math.sqrt(6.0)
+    mesh = box(2, 2, 2)
+    rng = np.random.default_rng(0)
+    p = mesh.p.copy()
+    inside = np.all((p > 1e-12) & (p < p.max(axis=1, keepdims=True) - 1e-12), axis=0)
+    p[:, inside] += 0.08e-3 * rng.standard_normal((3, inside.sum()))
+    mesh = MeshHex(p, mesh.t)
+    regions = MeshRegions(mesh, {"all": np.arange(mesh.nelements)},
+                          {"boundary": mesh.boundary_facets()})
+    spec = MeshSceneSpec(regions, "3d", {"all": lce(director=director)}, [])
+    # Newton to 1e-12 of the force scale: the stress left is the residual's
+    case = settings(["temperature.steps=4", "analysis.rtol=1e-12"])
+    scene, result = run(spec, case, tmp_path)
+    q = result.quantities
+    assert result.extra["status"] == "ok"
+    assert any("3-2-1 support" in note for note in result.extra["notes"])
+    assert any("no instability up to T_final" in note for note in result.extra["notes"])
+    assert math.isnan(q["T_critical"]) and q["T_final"] == pytest.approx(80.5)
+    assert q["max_von_mises"] / LCE_E < 1e-10
+    # the final displacement is affine: u = (F - I) X + c with F^T F = G^2 (eq. 1)
+    results = read_results(tmp_path)
+    u = results.step_fields(results.steps[-1])["displacement"]
+    X = results.points.T
+    A = np.vstack([X, np.ones(X.shape[1])]).T
+    coefficients, *_ = np.linalg.lstsq(A, u, rcond=None)
+    assert np.abs(A @ coefficients - u).max() < 1e-11 * 1e-3
+    F = np.eye(3) + coefficients[:3].T
+    G = scene.info["body"].fe_regions[0].load.eigen_stretch_at(1.0)
+    np.testing.assert_allclose(G @ director, (director @ G @ director) * director, atol=1e-14)
+    np.testing.assert_allclose(F.T @ F, G @ G, atol=1e-10)
+    r = 1 + 0.5 * (1 - 52.4 / 80.5) ** 0.26  # eq. 1 at T_ref; r(T_NI) = 1
+    np.testing.assert_allclose(np.sort(np.linalg.eigvalsh(G)),
+                               np.sort([(1 / r), (1 / r) ** -0.5, (1 / r) ** -0.5]), rtol=1e-12)
+
+
+# ----------------------------------------------------------------------------- loads
+def uniaxial_block(condition: BoundarySpec, nu: float = 0.5):
+    """A neo-Hookean block 1 x 0.5 x 0.8 mm on a roller at x = 0; ``condition`` on x = L."""
+    mesh = box(2, 1, 1)
+    tol = 1e-12
+    regions = MeshRegions(mesh, {"all": np.arange(mesh.nelements)}, {
+        "left": facets(mesh, lambda p: np.abs(p[0]) < tol),
+        "right": facets(mesh, lambda p: np.abs(p[0] - 1e-3) < tol)})
+    material = MaterialSpec("all", "neo_hookean", LCE_E, nu)
+    return MeshSceneSpec(regions, "3d", {"all": material},
+                         [BoundarySpec("left", "roller", 0), condition])
+
+
+def test_prescribed_displacement_reaction_is_uniaxial_tension(tmp_path):
+    stretch = 1.1
+    spec = uniaxial_block(BoundarySpec("right", "displacement",
+                                       values=((stretch - 1) * 1e-3, None, None)))
+    _, result = run(spec, settings(["temperature.steps=2"]), tmp_path)
+    q = result.quantities
+    mu, area = LCE_E / 3, 0.5e-3 * 0.8e-3
+    assert q["reaction_right_x"] == pytest.approx(mu * (stretch - stretch**-2) * area,
+                                                  rel=1e-9)
+    assert abs(q["reaction_right_y"]) < 1e-9 * q["reaction_right_x"]
+    # the roller and the prescribed u_x leave T_y, T_z, R_x: removed by determinate supports
+    assert any("3 rigid motion(s) free" in note for note in result.extra["notes"])
+    assert q["max_von_mises"] == pytest.approx(mu * (stretch**2 - 1 / stretch), rel=1e-9)
+
+
+def test_follower_pressure_gives_uniaxial_compression_and_p_times_the_deformed_area(tmp_path):
+    pressure = 0.2 * LCE_E / 3
+    spec = uniaxial_block(BoundarySpec("right", "pressure", pressure=pressure))
+    _, result = run(spec, settings(["temperature.steps=2"]), tmp_path)
+    q = result.quantities
+    mu, area = LCE_E / 3, 0.5e-3 * 0.8e-3
+    stretch = brentq(lambda lam: mu * (lam**2 - 1 / lam) + pressure, 0.5, 1.0, xtol=1e-15)
+    assert q["pressure_force_right"] == pytest.approx(pressure * area / stretch, rel=1e-9)
+    assert q["min_principal_stress"] == pytest.approx(-pressure, rel=1e-8)
+    assert any("unsymmetric" in note for note in result.extra["notes"])
+
+
+# ----------------------------------------------------------------------------- contact
+def test_a_heated_block_pressing_on_a_wall_touches_it_with_small_penetration(tmp_path):
+    """Director along y: heating lengthens the block along x (by 17.5 % at T_NI, rho^-1/2)
+    into a wall 0.12 mm past its free end; clamped at x = 0.  Pressed by ~4 %, below the
+    sideways buckling strain of the clamped block sliding on the wall (~5 %)."""
+    mesh = box(3, 2, 2)
+    tol = 1e-12
+    regions = MeshRegions(mesh, {"all": np.arange(mesh.nelements)}, {
+        "left": facets(mesh, lambda p: np.abs(p[0]) < tol),
+        "right": facets(mesh, lambda p: np.abs(p[0] - 1e-3) < tol)})
+    spec = MeshSceneSpec(regions, "3d", {"all": lce(director=(0.0, 1.0, 0.0))},
+                         [BoundarySpec("left", "clamp")],
+                         walls=[WallSpec((1.12e-3, 0.0, 0.0), (-1.0, 0.0, 0.0), "auto",
+                                         "right")])
+    _, result = run(spec, settings(["temperature.steps=8"]), tmp_path)
+    q = result.quantities
+    assert result.extra["status"] == "ok", result.extra["reasons"]
+    assert q["contact_force"] > 0 and q["contact_area"] > 0
+    # first contact located on the wall-free twin problem, between the recorded steps
+    path = read_results(tmp_path).path
+    touching = path["contact_force"] > 0
+    before = path["temperature"][~touching].max()
+    assert before < q["T_first_contact"] < path["temperature"][touching].min()
+    assert result.extra["checks"]["penetration"]["value"] < 0.02
+    assert any(text.startswith("in contact from") for text in result.extra["events"])
+    # the wall pushes the block along -x with contact_force; the clamp holds it along +x
+    assert q["reaction_left_x"] == pytest.approx(q["contact_force"], rel=1e-6)
+
+
+# ----------------------------------------------------------------------------- films
+def test_a_membrane_film_on_a_rotated_face_is_the_same_film():
+    """A film on a tilted face (per-facet frames) against the same body in the coordinate
+    frame: the energy is invariant and the residual rotates with the body."""
+    from skfem import CellBasis, ElementHex2
+
+    from lce_cli.forms.membrane import MembraneFilm
+
+    mesh = box(2, 2, 1)
+    angle = 0.4
+    Q = np.array([[1.0, 0.0, 0.0], [0.0, math.cos(angle), -math.sin(angle)],
+                  [0.0, math.sin(angle), math.cos(angle)]])
+    rotated = MeshHex(Q @ mesh.p, mesh.t)
+    top = facets(mesh, lambda p: np.abs(p[2] - 0.8e-3) < 1e-12)
+    flat = MembraneFilm(CellBasis(mesh, ElementHex2()), top, 1e-6, 3e9, 0.32)
+    tilted = MembraneFilm(CellBasis(rotated, ElementHex2()), top, 1e-6, 3e9, 0.32,
+                          normal_axis=None)
+    u = 1e-5 * np.random.default_rng(2).standard_normal((flat.n_u // 3, 3))
+    u_rotated = (Q @ u.T).T.ravel()
+    assert tilted.energy(u_rotated) == pytest.approx(flat.energy(u.ravel()), rel=1e-12)
+    np.testing.assert_allclose(tilted.residual(u_rotated, 1.0).reshape(-1, 3),
+                               (Q @ flat.residual(u.ravel(), 1.0).reshape(-1, 3).T).T,
+                               atol=1e-12 * np.abs(flat.residual(u.ravel(), 1.0)).max())
+
+
+def test_a_film_on_the_top_face_bends_the_heated_plate(tmp_path):
+    mesh = box(4, 1, 2, size=(2e-3, 0.5e-3, 0.3e-3))
+    tol = 1e-12
+    regions = MeshRegions(mesh, {"all": np.arange(mesh.nelements)}, {
+        "top": facets(mesh, lambda p: np.abs(p[2] - 0.3e-3) < tol)})
+    spec = MeshSceneSpec(regions, "3d", {"all": lce(director=(1.0, 0.0, 0.0))}, [],
+                         films=[FilmSpec("top", 1e-6, 3.25e9, 0.32)])
+    _, result = run(spec, settings(["temperature.steps=4"]), tmp_path)
+    # heating shortens the plate along the director; the stiff top film resists: it bends
+    assert result.quantities["max_deflection"] > 1e-6
+    assert result.extra["status"] == "ok", result.extra["reasons"]
+
+
+# ----------------------------------------------------------------------------- bad input
+def _bad(spec_change):
+    spec = beam(8, 1, 2, 0.15e-3, symmetric=True)
+    spec_change(spec)
+    with pytest.raises(CaseError) as error:
+        build_scene(spec, settings())
+    return error.value
+
+
+@pytest.mark.parametrize(("change", "key", "text"), [
+    (lambda s: s.materials.update(rod=lce("rod")), "materials.rod", "it has: beam"),
+    (lambda s: s.materials.clear(), "materials", "no material"),
+    (lambda s: s.boundaries.append(BoundarySpec("inlet", "clamp")), "boundaries.inlet",
+     "ends, midwidth"),
+    (lambda s: s.walls.append(WallSpec((0, 0, 0), (0, 1, 0), "auto", "side")),
+     "walls[0].surface", "not a surface region"),
+    (lambda s: s.films.append(FilmSpec("top", 1e-6, 3e9, 0.32)), "films.top",
+     "not a surface region"),
+    (lambda s: s.boundaries.append(BoundarySpec("ends", "symmetry", 2)),
+     "boundaries.ends.symmetry", "not a plane z = const"),
+    (lambda s: s.boundaries.append(BoundarySpec("midwidth", "displacement",
+                                                values=(None, 1e-6, None))),
+     "boundaries.midwidth.displacement", "contradicts"),
+    (lambda s: s.boundaries.append(BoundarySpec("ends", "roller", 5)),
+     "boundaries.ends.roller", "not an axis"),
+])
+def test_bad_inputs_name_the_key(change, key, text):
+    error = _bad(change)
+    assert error.key == key
+    assert text in str(error)
