@@ -306,8 +306,19 @@ def _gmsh_reason(gmsh: Any, error: Exception) -> str:
 
 
 def _geo_dimension(gmsh: Any) -> int:
+    """The dimension to mesh: the geometry's (its highest entities; physical groups are at most
+    that)."""
     groups = gmsh.model.getPhysicalGroups()
-    return max((dim for dim, _ in groups), default=gmsh.model.getDimension())
+    return max(gmsh.model.getDimension(), max((dim for dim, _ in groups), default=0))
+
+
+def _group_the_top_dimension(gmsh: Any, dimension: int) -> None:
+    """A .geo with groups but none of the top dimension: gmsh would save no element of it
+    (it saves only grouped elements once there are groups), so group them all as ``all``."""
+    groups = gmsh.model.getPhysicalGroups()
+    if groups and not any(dim == dimension for dim, _ in groups):
+        entities = [tag for _, tag in gmsh.model.getEntities(dimension)]
+        gmsh.model.addPhysicalGroup(dimension, entities, name="all")
 
 
 def _mesh_geo(source: Path) -> Any:
@@ -321,6 +332,7 @@ def _mesh_geo(source: Path) -> Any:
         dimension = _geo_dimension(gmsh)
         if dimension < 2:
             raise MeshReadError(f"{source.name} describes no surface or volume to mesh")
+        _group_the_top_dimension(gmsh, dimension)
         try:
             if len(gmsh.model.mesh.getNodes()[0]) == 0:  # the script may have meshed already
                 gmsh.model.mesh.generate(dimension)
@@ -507,8 +519,11 @@ def _planar(points: np.ndarray, dimension: int) -> np.ndarray:
     if points.shape[1] > 2:
         extent = float(np.ptp(points[:, :2], axis=0).max()) if len(points) else 0.0
         if float(np.ptp(points[:, 2])) > 1e-9 * max(extent, 1e-300):
-            raise MeshReadError("the 2D (triangle or quadrilateral) mesh does not lie in a "
-                                "plane z = const; 2D models work in the x-y plane")
+            raise MeshReadError("the mesh has no volume elements and its triangles or "
+                                "quadrilaterals do not lie in a plane z = const: a 3D mesh "
+                                "needs tetrahedra or hexahedra (gmsh saves only the elements "
+                                "of physical groups: add a Physical Volume), a 2D mesh lies in "
+                                "the x-y plane")
     return points[:, :2]
 
 

@@ -351,8 +351,21 @@ def test_degenerate_and_non_planar_meshes(tmp_path):
     bent = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 0.5]], dtype=float)
     meshio.write(tmp_path / "bent.vtu", meshio.Mesh(bent, [("triangle", [[0, 1, 2],
                                                                          [1, 3, 2]])]))
-    with pytest.raises(MeshReadError, match="does not lie in a plane z = const"):
+    with pytest.raises(MeshReadError, match="do not lie in a plane z = const"):
         read_mesh(tmp_path / "bent.vtu")
+
+
+def test_a_geo_with_surface_groups_only_has_the_volume_all(tmp_path):
+    """gmsh saves only grouped elements: a .geo whose volumes are in no group is read with
+    them grouped as 'all' (not as a surface mesh)."""
+    geo = tmp_path / "box.geo"
+    geo.write_text('SetFactory("OpenCASCADE");\nBox(1) = {0, 0, 0, 1, 1, 1};\n'
+                   'Physical Surface("bottom") = {5};\nMesh.MeshSizeMax = 0.5;\n')
+    found = read_mesh(geo)
+    assert set(found.volumes) == {"all"} and set(found.surfaces) == {"bottom"}
+    assert measure(found.mesh) == pytest.approx(1.0, rel=1e-12)
+    assert facet_measure(found.mesh, found.surfaces["bottom"]) == pytest.approx(1.0, rel=1e-12)
+    assert region_names(geo) == (["all"], ["bottom"])
 
 
 def test_a_tagged_surface_that_is_no_elements_face_is_refused(tmp_path):
