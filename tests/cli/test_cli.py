@@ -80,7 +80,7 @@ def test_sweep_without_parameters_is_a_usage_error(runner):
     assert "Traceback" not in result.output
 
 
-@pytest.mark.parametrize("scene", SCENES)
+@pytest.mark.parametrize("scene", [s for s in SCENES if s != "mesh"])  # mesh: a mesh file
 def test_init_output_passes_check(runner, tmp_path, scene):
     result = invoke(runner, "init", scene)
     assert result.exit_code == 0

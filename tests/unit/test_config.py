@@ -12,6 +12,8 @@ from lce_cli.config import SCENES, Case, CaseError, case_template, load_case, pa
 from lce_cli.config.schema import BilayerCase, MicrovalveCase, NoContact, WrinklingCase
 
 VALVE = {"scene": "microvalve"}
+# scenes with a built-in geometry (scene mesh needs a file: tests/cli/test_mesh_case_cli.py)
+BUILT_IN = tuple(scene for scene in SCENES if scene != "mesh")
 
 
 def case_error(source, overrides=None) -> str:
@@ -168,7 +170,7 @@ def test_unknown_scene_lists_scenes():
     message = case_error({"scene": "microvalv"})
     assert message == (
         "scene: 'microvalv' is not a scene; did you mean 'microvalve'? "
-        "choose one of: cuboid, microvalve, wrinkling, bilayer"
+        "choose one of: cuboid, microvalve, wrinkling, bilayer, mesh"
     )
 
 
@@ -443,7 +445,7 @@ def test_common_defaults():
 # ---------------------------------------------------------------- resolved dict and templates
 
 
-@pytest.mark.parametrize("scene", SCENES)
+@pytest.mark.parametrize("scene", BUILT_IN)
 def test_model_dump_is_si_and_loads_back(scene):
     case = load_case({"scene": scene})
     dumped = case.model_dump()
@@ -454,7 +456,7 @@ def test_model_dump_is_si_and_loads_back(scene):
     assert yaml.safe_load(yaml.safe_dump(resolved)) == resolved
 
 
-@pytest.mark.parametrize("scene", SCENES)
+@pytest.mark.parametrize("scene", BUILT_IN)
 def test_template_round_trips(scene):
     template = case_template(scene)
     assert (
@@ -462,7 +464,7 @@ def test_template_round_trips(scene):
     )
 
 
-@pytest.mark.parametrize("scene", SCENES)
+@pytest.mark.parametrize("scene", BUILT_IN)
 def test_template_shows_every_key_with_a_comment(scene):
     template = case_template(scene)
     case = load_case({"scene": scene})
