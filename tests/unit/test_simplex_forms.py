@@ -161,7 +161,8 @@ def test_point_coordinates_and_vertex_interpolation():
 
 
 def test_mass_on_tets_is_exact_and_positive_definite():
-    mesh = _distorted(MeshTet.init_tensor(*(np.linspace(0, 1, 3),) * 3), 0.03)
+    mesh = _distorted(MeshTet.init_tensor(np.linspace(0, 1, 3), np.linspace(0, 1, 2),
+                                          np.linspace(0, 1, 2)), 0.03)
     assembler = MixedAssembler(mesh, "3d")
     problem = FEProblem(assembler, [Region("lce", np.arange(mesh.nelements), 1.0)],
                         ThermalLoad(0.26, 0.5, 80.5, 52.4, 80.5, (0, 0, 1)),
