@@ -227,7 +227,7 @@ def load_tolerance(case, load) -> float:
 
 
 def class_stage(path, path_label: str | None, class_problems: dict, solvers
-                ) -> PathStability:
+                ) -> ScreenedPathStability:
     """:func:`lce_cli.analysis.critical.class_stage` with the path's own class label (the
     model without symmetry planes calls its one class ``first_mode``); ``path_label`` None:
     the path's class is not asked."""
@@ -241,9 +241,80 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
         values, vectors = lowest_eigenpairs(tangent, mass, 1, shift)
         return float(values[0]), vectors[:, 0]
 
-    return PathStability(path, views, lambda x, a, b: solvers.advance(path, x, a, b),
-                         lambda x, s: solvers.newton(path, x, s), lowest,
-                         lambda view, x, s: linear_buckling(view, x, s).load_parameter)
+    return ScreenedPathStability(
+        path, views, lambda x, a, b: solvers.advance(path, x, a, b),
+        lambda x, s: solvers.newton(path, x, s), lowest,
+        lambda view, x, s: linear_buckling(view, x, s).load_parameter, step=solvers.step)
+
+
+class ScreenedPathStability(PathStability):
+    """:class:`PathStability` whose linearised predictions are screened, and whose fundamental
+    path states are kept by load parameter.
+
+    Why: linearised buckling about the reference state extrapolates the tangent linearly in
+    s; a body whose stiffness changes without a compressive prestress (a free sheet bending
+    into an arc, a stress-free growth) gets a spurious early prediction, and the critical
+    search then walks from it in steps of 1 % of the load range (~100 path solves and
+    eigen-solves: 290 s measured on a 27k-unknown sheet).  Here a prediction counts only if
+    the class's lowest eigenvalue there has at least halved from the reference value; else the
+    path is scanned on from it in nominal load steps (1 / temperature.steps) for a sign change,
+    and the class is predicted at the first negative point (inf if none up to s_max: the final
+    verification still checks it).  The path state at a load parameter is computed once (the
+    fundamental path is unique), so the prediction's check costs the refinement nothing."""
+
+    def __init__(self, *args, step: float, s_max: float = 1.0, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.step, self.s_max = step, s_max
+        self._states: dict[float, np.ndarray] = {}
+        self._eigen: dict[tuple[str, float], tuple[float, np.ndarray]] = {}
+        self.screened: dict[str, str] = {}
+        self.linear: dict[str, float] = {}  # the raw linearised predictions
+
+    def advance(self, state, s_from: float, s_to: float):
+        key = float(s_to)
+        if key not in self._states:
+            self._states[key] = super().advance(state, s_from, s_to)
+        return self._states[key]
+
+    def eigen(self, label: str, state, s: float):
+        key = (label, float(s))
+        # the reference state (s = 0) and the kept path states are each one equilibrium
+        known = s == 0.0 or self._states.get(float(s)) is state
+        if known and key in self._eigen:
+            return self._eigen[key]
+        value = super().eigen(label, state, s)
+        if known:
+            self._eigen[key] = value
+        return value
+
+    def predict(self, label: str, state, s: float) -> float:
+        predicted = super().predict(label, state, s)
+        self.linear[label] = predicted
+        if not 0.0 < predicted <= self.s_max:
+            return predicted
+        state0 = self.path.initial_state()
+        mu0, _ = self.eigen(label, state0, 0.0)
+        x = self.advance(state0, 0.0, predicted)
+        mu, _ = self.eigen(label, x, predicted)
+        if mu < 0.5 * mu0:
+            return predicted
+        current = predicted
+        while current < self.s_max:
+            following = min(current + self.step, self.s_max)
+            x = self.advance(x, current, following)
+            mu, _ = self.eigen(label, x, following)
+            current = following
+            if mu < 0:
+                self.screened[label] = (f"class {label}: the linearised prediction at s ="
+                                        f" {predicted:.4g} was far off (the eigenvalue there"
+                                        f" {mu / mu0:.2f} of its reference value); the path"
+                                        f" scan finds the sign change before s = {current:.4g}")
+                return current
+        self.screened[label] = (f"class {label}: the linearised prediction at s ="
+                                f" {predicted:.4g} is not confirmed (no sign change of the"
+                                " lowest eigenvalue on the path scanned from it in nominal"
+                                " steps)")
+        return math.inf
 
 
 def critical_point(body: MeshBody, case, load, labels: list[str] | None = None) -> dict:
@@ -258,8 +329,9 @@ def critical_point(body: MeshBody, case, load, labels: list[str] | None = None) 
     stage = class_stage(path, classes[0].label if keep else None, class_problems,
                         PathSolvers.from_case(case))
     result = first_critical(stage, s_max=1.0, tolerance=load_tolerance(case, load))
-    predictions = [c.predicted for c in result.classes.values()]
-    s_linear = min(predictions) if predictions else math.inf
+    # T_critical_linear: linearised buckling about the reference state, as predicted (the
+    # screening may have discarded it as a starting point: then a note says so)
+    s_linear = min(stage.linear.values(), default=math.inf)
     return {
         "T_critical": load.temperature_at(result.load_parameter) if result.found else math.nan,
         "s_critical": result.load_parameter if result.found else math.nan,
@@ -270,6 +342,7 @@ def critical_point(body: MeshBody, case, load, labels: list[str] | None = None) 
         "problems": [path, *class_problems.values()],
         "dofs": path.size, "cells": body.mesh.nelements,
         "solves": result.solves, "eigensolves": result.eigensolves,
+        "screened": dict(stage.screened),
     }
 
 
@@ -299,6 +372,8 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
     quantities["T_critical_linear"] = critical["T_critical_linear"]
     quantities["T_critical_refined"] = quantities["T_critical_error_estimate"] = math.nan
     scene.info["problems"] += critical["problems"]
+    for text in critical["screened"].values():
+        checks.note(text)
     if label is None:
         checks.note(f"no instability up to T_final = {load.temperature_at(1.0):.2f} degC: the"
                     " lowest eigenvalue of every symmetry class"
@@ -778,7 +853,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
                                 "eigensolves": critical["eigensolves"],
                                 "dofs": critical["dofs"],
                                 "refined_dofs": critical.get("refined_dofs")},
-             "mesh": scene.info["mesh"]}
+             "mesh_regions": {k: scene.info["mesh"][k] for k in ("volumes", "surfaces")}}
     dim = body.dim
     numbers = dict(quantities)
     if getattr(case.analysis, "stop_after", "none") == "critical":
