@@ -18,10 +18,12 @@ Expected values come from independent routes:
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 import pytest
+import yaml
 from scipy.optimize import brentq
 from skfem import MeshHex
 
@@ -361,3 +363,67 @@ def test_bad_inputs_name_the_key(change, key, text):
     error = _bad(change)
     assert error.key == key
     assert text in str(error)
+
+
+# ----------------------------------------------------------------------------- case files
+VALVE_MESH = Path(__file__).resolve().parents[1] / "data" / "meshes" / "valve.msh"
+
+
+def valve_case(tmp_path, **changes) -> Path:
+    """A case file on tests/data/meshes/valve.msh (the whole 3.9 x 0.3 x 0.63 mm beam,
+    8 x 2 x 2 hexahedra, mm), both ends clamped, the channel walls 0.35 mm off the sides."""
+    case = {"scene": "mesh", "model": "3d",
+            "geometry": {"mesh": str(VALVE_MESH), "unit": "mm"},
+            "materials": {"beam": {"type": "lce", "E": "60 kPa", "nu": 0.5,
+                                   "director": [0, 0, 1]}},
+            "boundaries": {"clamp_left": "clamp", "clamp_right": "clamp"},
+            "walls": [{"point": [0, "-0.35 mm", 0], "normal": [0, 1, 0],
+                       "surface": "side_minus"},
+                      {"point": [0, "0.65 mm", 0], "normal": [0, -1, 0],
+                       "surface": "side_plus"}],
+            "analysis": {"critical_tolerance": 1e-4}, **changes}
+    path = tmp_path / "valve.yaml"
+    path.write_text(yaml.safe_dump(case))
+    return path
+
+
+def test_a_case_file_gives_the_critical_point_of_the_same_mesh_built_in_python(tmp_path):
+    from lce_cli import run_case
+
+    summary = run_case(valve_case(tmp_path, analysis={"critical_tolerance": 1e-4,
+                                                      "stop_after": "critical"}),
+                       out=tmp_path / "out")
+    L, b, H = 3.9e-3, 0.3e-3, 0.63e-3
+    mesh = MeshHex.init_tensor(np.linspace(0, L, 9), np.linspace(0, b, 3),
+                               np.linspace(0, H, 3))
+    tol = 1e-9 * L
+    regions = MeshRegions(mesh, {"beam": np.arange(mesh.nelements)}, {
+        "ends": facets(mesh, lambda p: (np.abs(p[0]) < tol) | (np.abs(p[0] - L) < tol))})
+    case = settings(["analysis.critical_tolerance=1e-4"])
+    scene = build_scene(MeshSceneSpec(regions, "3d", {"beam": lce("beam")},
+                                      [BoundarySpec("ends", "clamp")]), case)
+    mine = critical_point(scene.info["body"], case, scene.load)
+    assert summary["quantities"]["T_critical"] == pytest.approx(mine["T_critical"], abs=1e-6)
+    assert summary["critical_mode"] == "first_mode"
+    assert summary["mesh"]["cells"] == 32 and summary["mesh"]["element_type"] == "MeshHex1"
+
+
+def test_a_case_file_runs_through_buckling_into_contact_with_plots_and_xdmf(tmp_path):
+    """The whole pipeline on the file (~9 s): buckled, pressed on the wall, the secondary
+    bifurcation near T_NI reported as the built-in microvalve's is."""
+    from lce_cli import run_case
+
+    out = tmp_path / "out"
+    summary = run_case(valve_case(tmp_path), out=out)
+    q = summary["quantities"]
+    assert summary["status"] in ("ok", "warning")
+    assert all(r.startswith("followed_branch_stable") for r in summary["reasons"])
+    assert summary["checks"]["branch_switch"]["ok"]
+    assert summary["checks"]["penetration"]["ok"]
+    assert q["T_critical"] < q["T_first_contact"] < q["T_final"] == pytest.approx(80.5)
+    assert q["contact_force"] > 0 and q["max_deflection"] > 0.3e-3  # across the 0.35 mm gap
+    # the two clamps share the wall's push (the beam is symmetric about mid-span)
+    assert q["reaction_clamp_left_y"] == pytest.approx(q["reaction_clamp_right_y"], rel=1e-6)
+    assert (out / "results.xdmf").is_file() and list(out.glob("*.png"))
+    results = read_results(out)
+    assert results.modes[0]["displacement"].shape == (81, 3)

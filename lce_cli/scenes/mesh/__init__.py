@@ -88,8 +88,11 @@ __all__ = ["analyse", "build", "build_scene", "spec_from_case"]
 ERROR_ESTIMATE_MAX_UNKNOWNS = 150_000
 # the convergence order assumed by the two-mesh estimate (Q2 displacements, smooth fields)
 ERROR_ESTIMATE_ORDER = 2.0
-# wall penetration over the contact facets' size above which the run warns
-PENETRATION_LIMIT = 0.02
+# wall penetration at the penalty points over the contact facets' size above which the run
+# warns (what the penalty controls: delta / h = p / (factor E) with the automatic penalty;
+# between the points the sampled surface penetrates more, a discretisation effect reported
+# as max_penetration that a stiffer penalty does not remove)
+PENETRATION_LIMIT = 0.01
 AXES = "xyz"
 
 
@@ -599,7 +602,9 @@ def path_values(body: MeshBody, problem: FEProblem, walls, full: np.ndarray, s: 
         "max_contact_pressure": max((st["max_contact_pressure"] for st in stats), default=0.0),
         measure: float(sum(st["contact_measure"] for st in stats)),
         "max_penetration": max((st["max_penetration"] for st in stats), default=0.0),
-        "penetration_per_size": max((st["penetration_per_size"] for st in stats),
+        "penetration_per_size": max((st["max_penetration_at_penalty_points"]
+                                     / w.element_size for st, w in zip(stats, walls,
+                                                                       strict=True)),
                                     default=0.0),
     })
     if walls:
@@ -911,8 +916,8 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
                         " temperature.final")
     if outcome["walls"]:
         checks.at_most("penetration", track.data["max_penetration_per_size"],
-                       PENETRATION_LIMIT, "wall penetration over the contact facets' size:"
-                       " raise the wall's penalty")
+                       PENETRATION_LIMIT, "wall penetration at the penalty points over the"
+                       " contact facets' size: raise the wall's penalty")
     for text in events.texts():
         checks.note(text)
     extra.update(secondary_mode=outcome["secondary_mode"], events=events.texts(),
