@@ -408,13 +408,20 @@ def test_a_case_file_gives_the_critical_point_of_the_same_mesh_built_in_python(t
     assert summary["mesh"]["cells"] == 32 and summary["mesh"]["element_type"] == "MeshHex1"
 
 
-def test_a_case_file_runs_through_buckling_into_contact_with_plots_and_xdmf(tmp_path):
-    """The whole pipeline on the file (~9 s): buckled, pressed on the wall, the secondary
-    bifurcation near T_NI reported as the built-in microvalve's is."""
-    from lce_cli import run_case
+@pytest.fixture(scope="module")
+def valve_run(tmp_path_factory):
+    """The whole pipeline on the valve file, uninterrupted (~7 s)."""
+    from lce_cli.pipeline import run_case
 
-    out = tmp_path / "out"
-    summary = run_case(valve_case(tmp_path), out=out)
+    folder = tmp_path_factory.mktemp("valve")
+    case = valve_case(folder)
+    return case, run_case(case, out=folder / "out"), folder / "out"
+
+
+def test_a_case_file_runs_through_buckling_into_contact_with_plots_and_xdmf(valve_run):
+    """Buckled, pressed on the wall, the secondary bifurcation near T_NI reported as the
+    built-in microvalve's is."""
+    _, summary, out = valve_run
     q = summary["quantities"]
     assert summary["status"] in ("ok", "warning")
     assert all(r.startswith("followed_branch_stable") for r in summary["reasons"])
@@ -427,3 +434,40 @@ def test_a_case_file_runs_through_buckling_into_contact_with_plots_and_xdmf(tmp_
     assert (out / "results.xdmf").is_file() and list(out.glob("*.png"))
     results = read_results(out)
     assert results.modes[0]["displacement"].shape == (81, 3)
+
+
+@pytest.mark.parametrize("stage, after", [("critical", 1), ("path", 12)])
+def test_an_interrupted_run_resumes_to_the_uninterrupted_answer(tmp_path, monkeypatch, stage,
+                                                                after, valve_run):
+    """Interrupted right after its ``after``-th checkpoint of ``stage`` (as SIGINT does: the
+    step written, RunInterrupted), then ``--resume``d: every quantity as the run never
+    interrupted, to 1e-7 relative (a resumed load-control segment restarts without the
+    secant predictor: equal within Newton's tolerance, not bit for bit)."""
+    from lce_cli import pipeline
+    from lce_cli.interrupts import RunInterrupted
+    from lce_cli.pipeline import run_case
+
+    case, reference, reference_out = valve_run
+    original, seen = pipeline.Recorder.checkpoint, [0]
+
+    def checkpoint(self, name, *args, **kwargs):
+        original(self, name, *args, **kwargs)
+        if name == stage:
+            seen[0] += 1
+            if seen[0] == after:
+                raise RunInterrupted(2)
+
+    monkeypatch.setattr(pipeline.Recorder, "checkpoint", checkpoint)
+    out = tmp_path / "resumed"
+    with pytest.raises(RunInterrupted):
+        run_case(case, out=out)
+    monkeypatch.setattr(pipeline.Recorder, "checkpoint", original)
+    resumed = run_case(case, out=out, resume=True)
+    assert resumed["status"] == reference["status"]
+    for name, value in reference["quantities"].items():
+        if value is None:
+            assert resumed["quantities"][name] is None, name
+        else:
+            assert resumed["quantities"][name] == pytest.approx(value, rel=1e-7, abs=1e-12), name
+    assert len(read_results(out).path["temperature"]) == len(
+        read_results(reference_out).path["temperature"])
