@@ -188,16 +188,20 @@ def test_a_director_that_breaks_the_declared_symmetry_is_warned_and_held_as_a_ro
 
 
 # ----------------------------------------------------------------------------- free block
-def test_free_block_with_a_tilted_director_is_stress_free_with_eq1_stretches(tmp_path):
-    """No boundary at all: the 3-2-1 support; a distorted mesh, so the homogeneous solution is
-    not a property of a regular grid."""
+@pytest.mark.parametrize("kind", ["hex", "tet"])
+def test_free_block_with_a_tilted_director_is_stress_free_with_eq1_stretches(tmp_path, kind):
+    """No boundary at all: the 3-2-1 support; a distorted mesh (hexahedra, or tetrahedra of
+    the CCR/P1disc pair), so the homogeneous solution is not a property of a regular grid."""
+    from skfem import MeshTet
+
     director = np.array([1.0, 1.0, 2.0]) / math.sqrt(6.0)
-    mesh = box(2, 2, 2)
+    mesh = box(2, 2, 2) if kind == "hex" else MeshTet.init_tensor(
+        *(np.linspace(0.0, s, 3) for s in (1e-3, 0.5e-3, 0.8e-3)))
     rng = np.random.default_rng(0)
     p = mesh.p.copy()
     inside = np.all((p > 1e-12) & (p < p.max(axis=1, keepdims=True) - 1e-12), axis=0)
     p[:, inside] += 0.08e-3 * rng.standard_normal((3, inside.sum()))
-    mesh = MeshHex(p, mesh.t)
+    mesh = type(mesh)(p, mesh.t)
     regions = MeshRegions(mesh, {"all": np.arange(mesh.nelements)},
                           {"boundary": mesh.boundary_facets()})
     spec = MeshSceneSpec(regions, "3d", {"all": lce(director=director)}, [])
@@ -227,9 +231,14 @@ def test_free_block_with_a_tilted_director_is_stress_free_with_eq1_stretches(tmp
 
 
 # ----------------------------------------------------------------------------- loads
-def uniaxial_block(condition: BoundarySpec, nu: float = 0.5):
+def uniaxial_block(condition: BoundarySpec, nu: float = 0.5, kind: str = "hex"):
     """A neo-Hookean block 1 x 0.5 x 0.8 mm on a roller at x = 0; ``condition`` on x = L."""
-    mesh = box(2, 1, 1)
+    from skfem import MeshTet
+
+    # tetrahedra: 4 x 3 x 3 nodes (the 3 x 2 x 2 grid's 307 unknowns show a spurious
+    # divergence of the follower-loaded block at 0.2 mu; 2007 unknowns none up to 0.3 mu)
+    mesh = box(2, 1, 1) if kind == "hex" else MeshTet.init_tensor(
+        *(np.linspace(0.0, s, n) for s, n in ((1e-3, 4), (0.5e-3, 3), (0.8e-3, 3))))
     tol = 1e-12
     regions = MeshRegions(mesh, {"all": np.arange(mesh.nelements)}, {
         "left": facets(mesh, lambda p: np.abs(p[0]) < tol),
@@ -239,10 +248,11 @@ def uniaxial_block(condition: BoundarySpec, nu: float = 0.5):
                          [BoundarySpec("left", "roller", 0), condition])
 
 
-def test_prescribed_displacement_reaction_is_uniaxial_tension(tmp_path):
+@pytest.mark.parametrize("kind", ["hex", "tet"])
+def test_prescribed_displacement_reaction_is_uniaxial_tension(tmp_path, kind):
     stretch = 1.1
     spec = uniaxial_block(BoundarySpec("right", "displacement",
-                                       values=((stretch - 1) * 1e-3, None, None)))
+                                       values=((stretch - 1) * 1e-3, None, None)), kind=kind)
     _, result = run(spec, settings(["temperature.steps=2"]), tmp_path)
     q = result.quantities
     mu, area = LCE_E / 3, 0.5e-3 * 0.8e-3
@@ -254,9 +264,11 @@ def test_prescribed_displacement_reaction_is_uniaxial_tension(tmp_path):
     assert q["max_von_mises"] == pytest.approx(mu * (stretch**2 - 1 / stretch), rel=1e-9)
 
 
-def test_follower_pressure_gives_uniaxial_compression_and_p_times_the_deformed_area(tmp_path):
+@pytest.mark.parametrize("kind", ["hex", "tet"])
+def test_follower_pressure_gives_uniaxial_compression_and_p_times_the_deformed_area(tmp_path,
+                                                                                    kind):
     pressure = 0.2 * LCE_E / 3
-    spec = uniaxial_block(BoundarySpec("right", "pressure", pressure=pressure))
+    spec = uniaxial_block(BoundarySpec("right", "pressure", pressure=pressure), kind=kind)
     _, result = run(spec, settings(["temperature.steps=2"]), tmp_path)
     q = result.quantities
     mu, area = LCE_E / 3, 0.5e-3 * 0.8e-3
@@ -264,6 +276,33 @@ def test_follower_pressure_gives_uniaxial_compression_and_p_times_the_deformed_a
     assert q["pressure_force_right"] == pytest.approx(pressure * area / stretch, rel=1e-9)
     assert q["min_principal_stress"] == pytest.approx(-pressure, rel=1e-8)
     assert any("unsymmetric" in note for note in result.extra["notes"])
+    assert math.isnan(q["T_critical"])  # no divergence: the homogeneous path throughout
+
+
+def test_lowest_real_eigenpair_of_an_unsymmetric_pencil_skips_complex_pairs():
+    """Against a dense QZ: a 120-unknown pencil with a multiplier block (M = 0 there), a
+    complex pair below the lowest real eigenvalue (which the divergence criterion skips)."""
+    import scipy.linalg as la
+    import scipy.sparse as sp
+
+    from lce_cli.scenes.mesh.body import lowest_real_eigenpair
+
+    rng = np.random.default_rng(3)
+    n, m = 100, 20
+    values = np.concatenate([[-0.5], np.linspace(1.0, 50.0, n - 3)])
+    blocks = [np.diag(values), np.array([[-2.0, 3.0], [-3.0, -2.0]])]  # -2 +- 3i
+    A = la.block_diag(*blocks)
+    Q = np.linalg.qr(rng.standard_normal((n, n)))[0]
+    A = Q @ A @ Q.T  # unsymmetric (the complex pair), mass I
+    B = rng.standard_normal((m, n))
+    K = np.block([[A, B.T], [B, np.zeros((m, m))]])
+    M = la.block_diag(np.eye(n), np.zeros((m, m)))
+    mu, vector = lowest_real_eigenpair(sp.csr_matrix(K), sp.csr_matrix(M), shift=-5.0)
+    dense = la.eig(K, M, right=False)
+    finite = dense[np.isfinite(dense)]
+    real = finite[np.abs(finite.imag) < 1e-8].real
+    assert mu == pytest.approx(real.min(), rel=1e-8)
+    assert np.linalg.norm(K @ vector - mu * (M @ vector)) < 1e-8 * np.linalg.norm(K)
 
 
 # ----------------------------------------------------------------------------- contact

@@ -78,7 +78,7 @@ from lce_cli.scenes.base import (
     thermal_load,
 )
 from lce_cli.scenes.mesh import geometry
-from lce_cli.scenes.mesh.body import MeshBody
+from lce_cli.scenes.mesh.body import MeshBody, lowest_real_eigenpair
 from lce_cli.scenes.mesh.spec import MeshRegions, MeshSceneSpec, spec_from_case, validate
 
 __all__ = ["analyse", "build", "build_scene", "spec_from_case"]
@@ -240,7 +240,12 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
     views.update({label: SubspacePath(path, problem)
                   for label, problem in class_problems.items()})
 
+    unsymmetric = bool(getattr(path, "unsymmetric", False)) and getattr(
+        path, "stability", "symmetric") == "full"
+
     def lowest(tangent, mass, shift):
+        if unsymmetric:
+            return lowest_real_eigenpair(tangent, mass, shift)
         values, vectors = lowest_eigenpairs(tangent, mass, 1, shift)
         return float(values[0]), vectors[:, 0]
 
@@ -324,10 +329,11 @@ def critical_point(body: MeshBody, case, load, labels: list[str] | None = None) 
     """T_critical over the body's parity classes (or only ``labels``)."""
     classes = body.classes()
     walls = body.walls()
-    path = body.problem(classes[0], walls=walls)
+    # the divergence criterion on the full tangent (unsymmetric with a follower pressure)
+    path = body.problem(classes[0], walls=walls, stability="full")
     wanted = [c for c in classes[1:] if labels is None or c.label in labels]
-    class_problems = {c.label: body.problem(c, walls=walls, stability_only=True)
-                      for c in wanted}
+    class_problems = {c.label: body.problem(c, walls=walls, stability_only=True,
+                                            stability="full") for c in wanted}
     keep = labels is None or classes[0].label in labels
     stage = class_stage(path, classes[0].label if keep else None, class_problems,
                         PathSolvers.from_case(case))
@@ -429,10 +435,10 @@ def resumed_critical(body: MeshBody, case, point: dict) -> dict:
     data = point["data"]
     classes = body.classes()
     walls = body.walls()
-    path = body.problem(classes[0], walls=walls)
+    path = body.problem(classes[0], walls=walls, stability="full")
     views = {classes[0].label: path}
-    views.update({c.label: SubspacePath(path, body.problem(c, walls=walls,
-                                                           stability_only=True))
+    views.update({c.label: SubspacePath(path, body.problem(c, walls=walls, stability_only=True,
+                                                           stability="full"))
                   for c in classes[1:]})
     label = data["critical_mode"]
     vector = np.asarray(point["state"])
@@ -841,9 +847,11 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
         checks.note(text)
     if body.unsymmetric:
         checks.note("a follower pressure makes the tangent unsymmetric: Newton factorizes it by"
-                    " LU (no LDL^T), and stability is decided on its symmetric part (exact"
-                    " for a conservative pressure: a closed surface or a face whose edge is"
-                    " held)")
+                    " LU (no LDL^T); the critical point is a real eigenvalue of the tangent"
+                    " through zero (divergence; a complex pair, flutter, is not a static"
+                    " instability and is not sought), and the post-buckling branch switch and"
+                    " class watch use the tangent's symmetric part (exact for a conservative"
+                    " pressure: a closed surface or a face whose edge is held)")
     quantities: dict = _quantities_so_far(recorder)
     recorder.plan([("critical point", 2.0), ("critical point on the refined mesh", 2.0),
                    ("post-buckling path", 4.0), ("heating path", 4.0)])

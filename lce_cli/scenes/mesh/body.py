@@ -200,26 +200,74 @@ def field_load(material, ramp, spec, regions, assembler, elements, curve):
 
 
 class MeshProblem(FEProblem):
-    """An FEProblem whose stability eigenproblem sees the symmetric part of the tangent when a
-    follower pressure makes the tangent unsymmetric (exact for a conservative pressure; the
-    symmetric-pencil Lanczos and the inertia need a symmetric matrix).  ``stability_only``:
+    """An FEProblem whose stability tangent is chosen for an unsymmetric tangent (a follower
+    pressure).  ``stability='symmetric'``: the symmetric part (what the symmetric-pencil
+    Lanczos, the LDL^T inertia of the class watch and the branch switch's eigenvalue need;
+    exact for a conservative pressure); ``'full'``: the tangent itself (the critical stage's
+    divergence criterion, a real eigenvalue of K v = mu M v through zero, found by the
+    unsymmetric shift-invert Arnoldi of :func:`lowest_real_eigenpair`).  ``stability_only``:
     a class problem that only ever serves stability views, whose ``tangent_at_full`` is then
-    itself the symmetric part."""
+    the stability tangent."""
 
     def __init__(self, *args, unsymmetric: bool = False, stability_only: bool = False,
-                 **kwargs):
+                 stability: str = "symmetric", **kwargs):
         super().__init__(*args, **kwargs)
         self.unsymmetric, self.stability_only = unsymmetric, stability_only
+        self.stability = stability
 
-    def tangent_at_full(self, full: np.ndarray, load_parameter: float):
-        matrix = super().tangent_at_full(full, load_parameter)
-        if self.stability_only and self.unsymmetric:
+    def _stability_matrix(self, matrix):
+        if self.unsymmetric and self.stability == "symmetric":
             return (0.5 * (matrix + matrix.T)).tocsr()
         return matrix
 
+    def tangent_at_full(self, full: np.ndarray, load_parameter: float):
+        matrix = super().tangent_at_full(full, load_parameter)
+        return self._stability_matrix(matrix) if self.stability_only else matrix
+
     def stability_tangent(self, state: np.ndarray, load_parameter: float):
-        matrix = self.tangent(state, load_parameter)
-        return (0.5 * (matrix + matrix.T)).tocsr() if self.unsymmetric else matrix
+        return self._stability_matrix(self.tangent(state, load_parameter))
+
+
+def lowest_real_eigenpair(stiffness, mass, shift: float | None) -> tuple[float, np.ndarray]:
+    """The smallest real eigenvalue of an unsymmetric pencil K v = mu M v (M semidefinite)
+    near and above ``shift``, by shift-invert Arnoldi (the few eigenvalues nearest the shift;
+    complex pairs, a flutter-type spectrum, are skipped: the static criterion is a real
+    eigenvalue through zero).  The shift is lowered below any real eigenvalue found under
+    it, as :func:`lce_cli.solver.stability.lowest_eigenpairs` does."""
+    import scipy.sparse as sp
+    import scipy.sparse.linalg as spla
+
+    from lce_cli.solver import linear
+    from lce_cli.solver.errors import SolverError
+
+    K, M = sp.csr_matrix(stiffness), sp.csr_matrix(mass)
+    size = K.shape[0]
+    sigma = 0.0 if shift is None else float(shift)
+    if size <= 60:
+        import scipy.linalg as la
+
+        values, vectors = la.eig(K.toarray(), M.toarray())
+        keep = np.isfinite(values) & (np.abs(values.imag) <= 1e-9 * np.abs(values.real) + 1e-300)
+        order = np.argsort(values.real[keep])
+        return float(values.real[keep][order[0]]), vectors[:, keep][:, order[0]].real
+    for _attempt in range(8):
+        solve = linear.factorize(K - sigma * M, symmetric=False)
+        operator = spla.LinearOperator((size, size), matvec=solve, dtype=float)
+        values, vectors = spla.eigs(K, k=min(6, size - 2), M=M, sigma=sigma, OPinv=operator,
+                                    which="LM", v0=np.ones(size) / np.sqrt(size), tol=1e-10)
+        real = np.abs(values.imag) <= 1e-8 * np.maximum(np.abs(values.real), 1e-300)
+        if not np.any(real):
+            sigma -= max(abs(sigma), float(np.abs(values).min()))
+            continue
+        candidates = np.flatnonzero(real)
+        best = candidates[np.argmin(values.real[candidates])]
+        value = float(values.real[best])
+        if value >= sigma:
+            vector = vectors[:, best].real
+            return value, vector / max(np.sqrt(abs(vector @ (M @ vector))), 1e-300)
+        sigma = value - max(abs(value - sigma), abs(value), 1e-12)
+    raise SolverError("lowest_real_eigenpair: could not place the shift below the real"
+                      " spectrum")
 
 
 class MeshBody:
@@ -416,13 +464,15 @@ class MeshBody:
         return bool(self.pressures)
 
     def problem(self, parity_class: ParityClass | None = None, walls: list | None = None,
-                stability_only: bool = False) -> MeshProblem:
+                stability_only: bool = False, stability: str = "symmetric") -> MeshProblem:
         """The problem of a class (default: the fully symmetric one) with the films and
-        pressures, and ``walls`` (PenaltyWall objects shared between the problems)."""
+        pressures, and ``walls`` (PenaltyWall objects shared between the problems);
+        ``stability``: see :class:`MeshProblem`."""
         terms = [*self.films, *self.pressures, *(walls or [])]
         return MeshProblem(self.assembler, self.fe_regions, self.ramp,
                            self.constraints(parity_class), extra_terms=terms,
-                           unsymmetric=self.unsymmetric, stability_only=stability_only)
+                           unsymmetric=self.unsymmetric, stability_only=stability_only,
+                           stability=stability)
 
     # ------------------------------------------------------------------ derived models
     def mirrored(self, plane: SymmetryPlane) -> MeshBody:
