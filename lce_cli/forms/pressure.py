@@ -32,10 +32,12 @@ symmetric up to the quadrature of the edge terms).  Consequences for the solvers
 factorization takes the general LU route of :func:`lce_cli.solver.linear.factorize` (its
 symmetry test sends an unsymmetric matrix there automatically: PARDISO mtype 11 or SuperLU),
 so the LDL^T route, and with it the inertia of Newton's factorization, is not available for a
-problem with a follower pressure; the stability eigenproblem, which assumes a symmetric
-pencil, is posed on the symmetric part of the tangent (exact where the load is conservative;
-for a non-conservative follower load a divergence-type instability is found approximately and
-flutter is out of scope).  The scene that uses this term says so in its notes.
+problem with a follower pressure.  Stability: the static (divergence) criterion is a real
+eigenvalue of the unsymmetric pencil K v = mu M v through zero (scene ``mesh`` seeks it by
+shift-invert Arnoldi on the full tangent, skipping complex pairs: flutter is dynamic and out
+of scope); the tools that need a symmetric matrix (Lanczos, the LDL^T inertia of a class
+watch) see its symmetric part, exact where the load is conservative.  The scene says so in
+its notes.
 
 In 2D (plane strain, the x-y plane) the facets are edges with tangent t = (-N_2, N_1), the
 deformed area vector per unit reference length is the rotated edge vector

@@ -46,9 +46,13 @@ A declaration the analysis stage drives, like the microvalve's, on a body the us
   wall penetration is a small part of the contact facets' size.
 
 A follower pressure makes the tangent unsymmetric: Newton's factorization then takes the LU
-route of :func:`lce_cli.solver.linear.factorize` (no LDL^T), and the stability eigenproblem and
-the inertia watch use the tangent's symmetric part (:class:`body.MeshProblem`; exact for a
-conservative pressure).  Reported temperatures are the ramp's (the field's w = 1 temperature).
+route of :func:`lce_cli.solver.linear.factorize` (no LDL^T); the critical stage seeks a real
+eigenvalue of the full tangent through zero (divergence, :func:`body.lowest_real_eigenpair`),
+while the branch switch and the inertia watch use its symmetric part
+(:class:`body.MeshProblem`; exact for a conservative pressure).  Linearised predictions are
+screened (:class:`ScreenedPathStability`): a spurious one (a stress-free growth, a free sheet
+bending) no longer makes the search walk the path in 1 % steps.  Reported temperatures are the
+ramp's (the field's w = 1 temperature).
 """
 
 from __future__ import annotations
