@@ -470,7 +470,8 @@ def test_a_case_file_runs_through_buckling_into_contact_with_plots_and_xdmf(valv
     assert q["contact_force"] > 0 and q["max_deflection"] > 0.3e-3  # across the 0.35 mm gap
     # the two clamps share the wall's push (the beam is symmetric about mid-span)
     assert q["reaction_clamp_left_y"] == pytest.approx(q["reaction_clamp_right_y"], rel=1e-6)
-    assert (out / "results.xdmf").is_file() and list(out.glob("*.png"))
+    assert (out / "results.xdmf").is_file()
+    assert (out / "path_response.png").is_file() and (out / "path_quantities.png").is_file()
     results = read_results(out)
     assert results.modes[0]["displacement"].shape == (81, 3)
 

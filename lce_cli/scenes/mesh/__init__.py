@@ -360,7 +360,7 @@ def critical_point(body: MeshBody, case, load, labels: list[str] | None = None) 
 
 
 CRITICAL_QUANTITIES = ("T_critical", "T_critical_linear", "T_critical_refined",
-                       "T_critical_error_estimate")
+                       "T_critical_coarse", "T_critical_error_estimate")
 
 
 def _number(value) -> float:
@@ -383,7 +383,8 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
     label = critical["critical_mode"]
     quantities["T_critical"] = critical["T_critical"]
     quantities["T_critical_linear"] = critical["T_critical_linear"]
-    quantities["T_critical_refined"] = quantities["T_critical_error_estimate"] = math.nan
+    for name in ("T_critical_refined", "T_critical_coarse", "T_critical_error_estimate"):
+        quantities[name] = math.nan
     scene.info["problems"] += critical["problems"]
     for text in critical["screened"].values():
         checks.note(text)
@@ -396,20 +397,7 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
                         f" {critical['T_critical_linear']:.3f} degC (buckling about the"
                         " reference state) is not confirmed along the path")
     else:
-        unknowns = estimated_refined_size(body)
-        if unknowns <= ERROR_ESTIMATE_MAX_UNKNOWNS:
-            recorder.enter("critical point on the refined mesh")
-            recorder.stage("critical point on the refined mesh (error estimate)", 0.0)
-            refined = critical_point(body.refined(), case, load, labels=[label])
-            scene.info["problems"] += refined["problems"]
-            quantities["T_critical_refined"] = refined["T_critical"]
-            ratio = 2.0**ERROR_ESTIMATE_ORDER
-            quantities["T_critical_error_estimate"] = abs(
-                refined["T_critical"] - critical["T_critical"]) * ratio / (ratio - 1.0)
-            critical["refined_dofs"] = refined["dofs"]
-        else:
-            checks.note(f"no error estimate for T_critical: the refined mesh would have"
-                        f" ~{unknowns} unknowns (more than {ERROR_ESTIMATE_MAX_UNKNOWNS})")
+        error_estimate(scene, case, recorder, checks, quantities, critical)
     from lce_cli.solver import linear
 
     linear.clear_cache()  # the refined mesh's analyses are not used again
@@ -423,8 +411,47 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
                             "s_critical": critical["s_critical"], "mode_size": int(mode.size),
                             "solves": critical["solves"],
                             "eigensolves": critical["eigensolves"],
-                            "refined_dofs": critical.get("refined_dofs")})
+                            "companion_dofs": critical.get("companion_dofs")})
     return critical
+
+
+def error_estimate(scene: Scene, case, recorder, checks: Checks, quantities: dict,
+                   critical: dict) -> None:
+    """T_critical of the critical class on a companion mesh -> T_critical_error_estimate, the
+    run mesh value's error by Richardson with order p: the file read at refinement k - 1
+    (when k >= 2: |T - T_coarse| / (2^p - 1)), else the uniformly refined mesh while it has at
+    most ERROR_ESTIMATE_MAX_UNKNOWNS unknowns (|T_refined - T| 2^p / (2^p - 1)), else none."""
+    body: MeshBody = scene.info["body"]
+    spec: MeshSceneSpec = scene.info["spec"]
+    label, load = critical["critical_mode"], scene.load
+    ratio = 2.0**ERROR_ESTIMATE_ORDER
+    recorder.enter("critical point on the refined mesh")
+    if spec.mesh_file is not None and spec.refinement >= 2:
+        from lce_cli.mesh_input import read_mesh
+
+        recorder.stage("critical point on the coarser mesh (error estimate)", 0.0)
+        coarse_regions = read_mesh(spec.mesh_file, unit_scale=spec.unit_scale,
+                                   refinement=spec.refinement - 1)
+        coarse = critical_point(body.on(coarse_regions), case, load, labels=[label])
+        scene.info["problems"] += coarse["problems"]
+        quantities["T_critical_coarse"] = coarse["T_critical"]
+        quantities["T_critical_error_estimate"] = abs(
+            critical["T_critical"] - coarse["T_critical"]) / (ratio - 1.0)
+        critical["companion_dofs"] = coarse["dofs"]
+        return
+    unknowns = estimated_refined_size(body)
+    if unknowns > ERROR_ESTIMATE_MAX_UNKNOWNS:
+        checks.note(f"no error estimate for T_critical: the refined mesh would have"
+                    f" ~{unknowns} unknowns (more than {ERROR_ESTIMATE_MAX_UNKNOWNS}); with"
+                    " mesh.refinement >= 2 the estimate uses the file at refinement k - 1")
+        return
+    recorder.stage("critical point on the refined mesh (error estimate)", 0.0)
+    refined = critical_point(body.refined(), case, load, labels=[label])
+    scene.info["problems"] += refined["problems"]
+    quantities["T_critical_refined"] = refined["T_critical"]
+    quantities["T_critical_error_estimate"] = abs(
+        refined["T_critical"] - critical["T_critical"]) * ratio / (ratio - 1.0)
+    critical["companion_dofs"] = refined["dofs"]
 
 
 def estimated_refined_size(body: MeshBody) -> int:
@@ -454,7 +481,8 @@ def resumed_critical(body: MeshBody, case, point: dict) -> dict:
             "classes": {c.label: c for c in classes}, "body": body, "views": views,
             "path": path, "problems": [path], "class_table": data["class_table"],
             "dofs": path.size, "cells": body.mesh.nelements, "solves": data["solves"],
-            "eigensolves": data["eigensolves"], "refined_dofs": data.get("refined_dofs")}
+            "eigensolves": data["eigensolves"],
+            "companion_dofs": data.get("companion_dofs")}
 
 
 # ----------------------------------------------------------------------------- post-buckling
@@ -869,7 +897,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
              "stability_cost": {"solves": critical["solves"],
                                 "eigensolves": critical["eigensolves"],
                                 "dofs": critical["dofs"],
-                                "refined_dofs": critical.get("refined_dofs")},
+                                "companion_dofs": critical.get("companion_dofs")},
              "mesh_regions": {k: scene.info["mesh"][k] for k in ("volumes", "surfaces")}}
     dim = body.dim
     numbers = dict(quantities)

@@ -493,9 +493,12 @@ class MeshBody:
 
     def refined(self) -> MeshBody:
         """The same body on the uniformly refined mesh."""
-        return MeshBody(self.spec, self.ramp, geometry.refine_regions(self.regions),
-                        self.planes, self.plane_surfaces, self.rollers, self.images,
-                        self.wall_specs)
+        return self.on(geometry.refine_regions(self.regions))
+
+    def on(self, regions: MeshRegions) -> MeshBody:
+        """The same body on another mesh of it (the file read at another refinement)."""
+        return MeshBody(self.spec, self.ramp, regions, self.planes, self.plane_surfaces,
+                        self.rollers, self.images, self.wall_specs)
 
     def imperfect(self, vertex_displacement: np.ndarray) -> MeshBody:
         """The body on the mesh moved by a vertex displacement (n_vertices, dim)."""

@@ -126,6 +126,10 @@ class MeshSceneSpec:
     films: list[FilmSpec] = field(default_factory=list)
     walls: list[WallSpec] = field(default_factory=list)
     temperature_field: TemperatureField = field(default_factory=TemperatureField)
+    # where the mesh came from (None: built in Python), to read it at another refinement
+    mesh_file: Path | None = None
+    unit_scale: float = 1.0
+    refinement: int = 1
 
     @property
     def supported(self) -> bool:
@@ -342,12 +346,14 @@ def spec_from_case(case, regions: MeshRegions | None = None) -> MeshSceneSpec:
     """The scene's spec from a ``MeshCase`` (contract of issue 11: geometry.mesh_path,
     geometry.unit_scale, materials, films, boundaries, walls, temperature.field,
     mesh.refinement).  ``regions``: an already read mesh (else ``read_mesh``)."""
+    geometry = case.geometry
+    mesh_file = Path(geometry.mesh_path) if _get(geometry, "mesh_path") else None
+    unit_scale = float(_get(geometry, "unit_scale", 1.0))
+    refinement = int(case.mesh.refinement)
     if regions is None:
         from lce_cli.mesh_input import read_mesh
 
-        geometry = case.geometry
-        regions = read_mesh(Path(geometry.mesh_path), unit_scale=float(
-            _get(geometry, "unit_scale", 1.0)), refinement=int(case.mesh.refinement))
+        regions = read_mesh(mesh_file, unit_scale=unit_scale, refinement=refinement)
     lce = case.lce
     materials = {}
     for name, material in (_get(case, "materials") or {}).items():
@@ -370,6 +376,7 @@ def spec_from_case(case, regions: MeshRegions | None = None) -> MeshSceneSpec:
                       _get(w, "penalty", "auto"), _get(w, "surface"))
              for w in (_get(case, "walls") or [])]
     spec = MeshSceneSpec(regions, case.model, materials, boundaries, films, walls,
-                         temperature_field_from_case(_get(case.temperature, "field")))
+                         temperature_field_from_case(_get(case.temperature, "field")),
+                         mesh_file, unit_scale, refinement)
     validate(spec)
     return spec
