@@ -42,11 +42,11 @@ from lce_cli.scenes.mesh.spec import (
 LCE_E = 60e3
 
 
-def settings(overrides: list[str] | None = None, **analysis):
+def settings(overrides: list[str] | None = None, model: str = "3d", **analysis):
     """The case sections the scene reads (lce curve, temperature ramp, analysis), from a
     validated built-in case: the mesh scene's spec is built here, not from a mesh file."""
     case = load_case("cases/microvalve.yaml", ["mesh.refinement=1", *(overrides or [])])
-    return SimpleNamespace(scene="mesh", model="3d", lce=case.lce, temperature=case.temperature,
+    return SimpleNamespace(scene="mesh", model=model, lce=case.lce, temperature=case.temperature,
                            analysis=case.analysis.model_copy(update=analysis), mesh=case.mesh,
                            output=case.output)
 
@@ -81,40 +81,48 @@ def lce(region="all", director=(0.0, 0.0, 1.0), nu=0.5):
 
 # ----------------------------------------------------------------------------- the microvalve
 def microvalve_eighth(case):
-    """The built-in microvalve's 1/8 mesh (graded toward the clamp) with its regions."""
+    """The built-in microvalve's reduced mesh (graded toward the clamp) with its regions: the
+    1/8 beam in 3D, the 1/4 strip of the length-width plane in plane stress."""
+    from skfem import MeshQuad
+
     from lce_cli.scenes import microvalve
 
     counts, g = microvalve.divisions(case), case.geometry
     x = microvalve.graded_nodes(g.length / 2, counts["x"], case.mesh.grading)
     y = np.linspace(0.0, g.width / 2, counts["y"] // 2 + 1)
     z = np.linspace(0.0, g.height / 2, counts["z"] + 1)
-    mesh = MeshHex.init_tensor(x, y, z)
+    three = case.model == "3d"
+    mesh = MeshHex.init_tensor(x, y, z) if three else MeshQuad.init_tensor(x, y)
     tol = 1e-9 * g.length
-    regions = MeshRegions(mesh, {"beam": np.arange(mesh.nelements)}, {
+    surfaces = {
         "ends": facets(mesh, lambda p: np.abs(p[0]) < tol),
         "midspan": facets(mesh, lambda p: np.abs(p[0] - g.length / 2) < tol),
         "midwidth": facets(mesh, lambda p: np.abs(p[1] - g.width / 2) < tol),
-        "midheight": facets(mesh, lambda p: np.abs(p[2] - g.height / 2) < tol),
-        "side": facets(mesh, lambda p: np.abs(p[1]) < tol)})
-    return MeshSceneSpec(regions, "3d", {"beam": lce("beam")}, [
-        BoundarySpec("ends", "clamp"), BoundarySpec("midspan", "symmetry", 0),
-        BoundarySpec("midwidth", "symmetry", 1), BoundarySpec("midheight", "symmetry", 2)])
+        "side": facets(mesh, lambda p: np.abs(p[1]) < tol)}
+    boundaries = [BoundarySpec("ends", "clamp"), BoundarySpec("midspan", "symmetry", 0),
+                  BoundarySpec("midwidth", "symmetry", 1)]
+    if three:
+        surfaces["midheight"] = facets(mesh, lambda p: np.abs(p[2] - g.height / 2) < tol)
+        boundaries.append(BoundarySpec("midheight", "symmetry", 2))
+    regions = MeshRegions(mesh, {"beam": np.arange(mesh.nelements)}, surfaces)
+    return MeshSceneSpec(regions, case.model, {"beam": lce("beam")}, boundaries)
 
 
-def test_microvalve_critical_point_matches_the_built_in_scene():
+@pytest.mark.parametrize("model, classes", [("3d", 8), ("plane_stress", 4)])
+def test_microvalve_critical_point_matches_the_built_in_scene(model, classes):
     from lce_cli.scenes import microvalve
 
-    overrides = ["analysis.critical_tolerance=1e-4"]
+    overrides = ["analysis.critical_tolerance=1e-4", f"model={model}"]
     built_in_case = load_case("cases/microvalve.yaml", ["mesh.refinement=1", *overrides])
     built_in = microvalve.critical_point(built_in_case)
-    case = settings(overrides)
+    case = settings(overrides, model=model)
     scene = build_scene(microvalve_eighth(built_in_case), case)
     mine = critical_point(scene.info["body"], case, scene.load)
     assert mine["T_critical"] == pytest.approx(built_in["T_critical"], abs=1e-6)
     assert mine["T_critical_linear"] == pytest.approx(built_in["T_critical_linear"], abs=1e-6)
     assert mine["critical_mode"] == "antisymmetric_midwidth"  # the built-in's "sideways"
     assert built_in["critical_mode"] == "sideways"
-    assert len(mine["views"]) == 8  # 2^3 parity classes
+    assert len(mine["views"]) == classes  # 2^(planes) parity classes
 
 
 @pytest.mark.slow

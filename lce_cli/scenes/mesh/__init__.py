@@ -45,6 +45,20 @@ A declaration the analysis stage drives, like the microvalve's, on a body the us
   the buckled amplitude exceeds the imperfection, the followed branch stayed stable, the
   wall penetration is a small part of the contact facets' size.
 
+Quantities (summary and, per step, ``path/<name>``): T_critical, T_critical_linear,
+T_critical_refined or T_critical_coarse, T_critical_error_estimate (K), T_final, T_first_contact,
+T_secondary (degC); at the end of the path max_displacement (largest |u|), max_deflection
+(largest |u_c| along the mode's dominant component c; the largest component of u when nothing
+buckled), buckling_amplitude (the mode's projection), contact_force (N; N/m in 2D),
+max_contact_pressure (Pa), contact_area (m^2; contact_length in 2D), reaction_<surface>_<axis>
+(the support force on the body at clamps and prescribed displacements), pressure_force_<surface>
+(|resultant| of a follower pressure); over the path max_von_mises, max_principal_stress,
+min_principal_stress (Pa), max_penetration (m, the sampled surface's).  Forces, areas and
+reactions are those of the model: the mesh as given (mirrored across the planes the critical
+mode is antisymmetric about); each symmetry plane the model keeps halves them against the
+whole device.  ``critical_mode`` (the class label), ``stability_classes`` and
+``mode_component`` are top-level summary entries.
+
 A follower pressure makes the tangent unsymmetric: Newton's factorization then takes the LU
 route of :func:`lce_cli.solver.linear.factorize` (no LDL^T); the critical stage seeks a real
 eigenvalue of the full tangent through zero (divergence, :func:`body.lowest_real_eigenpair`),
