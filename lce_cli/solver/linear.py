@@ -807,6 +807,51 @@ def _symmetric_parts(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray, np.ndarr
     return pattern, scale, upper
 
 
+_REFINED_RESIDUAL = 1e-9  # relative residual a solve with perturbed pivots must reach
+
+
+def _checked_solve(csr: sp.csr_matrix, scale: np.ndarray, handle: _Pardiso, slot: int,
+                   upper: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
+    """Solves of D A D with PARDISO's (perturbed, iteratively refined) LDL^T whose residual is
+    checked; past ``_REFINED_RESIDUAL`` the solve (and every later one) goes to SuperLU of the
+    equilibrated A (z = D y solves A z = D^-1 b), which raises if A is singular."""
+    scaled_matrix = sp.diags(scale) @ csr @ sp.diags(scale)
+    fallback: list[Callable[[np.ndarray], np.ndarray]] = []
+
+    def superlu() -> Callable[[np.ndarray], np.ndarray]:
+        equilibrated, row, col = _equilibrate(csr)
+        lu = _factorize_scipy(equilibrated)
+
+        def solve_scaled(b: np.ndarray) -> np.ndarray:
+            if b.ndim == 1:
+                return col * lu(row * (b / scale)) / scale
+            return col[:, None] * lu(row[:, None] * (b / scale[:, None])) / scale[:, None]
+        return solve_scaled
+
+    def solve(rhs: np.ndarray) -> np.ndarray:
+        if not fallback:
+            return refined(rhs)
+        return fallback[0](rhs)
+
+    def refined(rhs: np.ndarray) -> np.ndarray:
+        if not fallback:
+            x = handle.solve(slot, upper, rhs)
+            residual = np.linalg.norm(scaled_matrix @ x - rhs)
+            size = max(float(np.linalg.norm(rhs)), 1e-300)
+            if residual <= _REFINED_RESIDUAL * size:
+                return x
+            logger.debug("PARDISO's refined solution has residual %.1e: SuperLU takes over",
+                         residual / size)
+            fallback.append(superlu())
+        return fallback[0](rhs)
+
+    # probe now with a right-hand side that has a component along every pivot: a singular
+    # matrix is refused by factorize (SuperLU's verdict), not at its first solve
+    refined(np.random.default_rng(0).standard_normal(csr.shape[0]))
+    weakref.finalize(solve, handle.release, slot)
+    return solve
+
+
 def _factorize_symmetric(csr: sp.csr_matrix, pattern: _Pattern, scale: np.ndarray,
                          upper: np.ndarray, name: str) -> Factorization:
     """PARDISO's LDL^T of D A D, or (scipy, or PARDISO perturbed a pivot) SuperLU of the
@@ -819,9 +864,14 @@ def _factorize_symmetric(csr: sp.csr_matrix, pattern: _Pattern, scale: np.ndarra
 
             weakref.finalize(scaled_solve, handle.release, slot)
             return Factorization(scaled_solve, scale, scale, "pardiso", True, counts)
-        # perturbed pivots: the solution would be wrong; SuperLU decides (and solves)
-        logger.debug("PARDISO LDL^T perturbed %d pivots; re-checking with SuperLU", counts[2])
-        handle.release(slot)
+        # perturbed pivots: PARDISO refines each solution iteratively, which restores it
+        # when the perturbation was a round-off pivot of a regular matrix (one pivot on the
+        # CCR tetrahedra's tangents: residual 4e-10 where SuperLU took 8x longer); every
+        # solution is checked, and the first one the refinement did not restore hands this
+        # factorization to SuperLU (which also decides whether the matrix is singular)
+        logger.debug("PARDISO LDL^T perturbed %d pivots; solutions checked", counts[2])
+        return Factorization(_checked_solve(csr, scale, handle, slot, upper), scale, scale,
+                             "pardiso", True, counts)
     else:
         counts = None
     scaled, row_scale, col_scale = _equilibrate(csr)
