@@ -33,7 +33,7 @@ A declaration the analysis stage drives, like the microvalve's, on a body the us
   stops here.
 * **Post-buckling** (a critical point found): the model is mirrored across the planes the
   critical mode is antisymmetric about (the mode mirrored with parity -1 onto it), the mode
-  is the imperfection (``analysis.imperfection`` x the body's smallest bounding-box extent,
+  is the imperfection (``analysis.imperfection`` x the device's smallest bounding-box extent,
   the mode normalised to a unit largest displacement along its dominant component), the
   branch switch at T_critical is verified (:func:`lce_cli.analysis.postbuckling.follow_buckled`)
   and load control hands over to pseudo-arclength at a limit point; the walls are in the
@@ -564,13 +564,13 @@ class PostBuckling:
         self.critical_displacement = base.ravel()
         self.mode_u = mode.ravel() * case.analysis.branch  # amplitude(mode_u) = branch
         self.vertex_mode = perfect.vertex_field(self.mode_u.reshape(-1, dim))
-        self.imperfection = case.analysis.imperfection * float(geometry.extent(
-            perfect.mesh).min())
+        extents = device_extents(perfect)
+        self.imperfection = case.analysis.imperfection * float(extents.min())
         self.imperfect = perfect.imperfect(self.imperfection * self.vertex_mode) \
             if self.found and self.imperfection > 0 else perfect
         self.s_critical = critical["s_critical"]
         self.load = load
-        self.span = geometry.length_scale(perfect.mesh)
+        self.span = float(extents.max())
 
     def amplitude(self, u_full: np.ndarray) -> float:
         """Projection of u - u_critical onto the mode's dominant component (1 for the mode)."""
@@ -592,6 +592,16 @@ class PostBuckling:
             case.analysis.branch * reduced(problem, self.mode_u),
             lambda x, s: self.amplitude(problem.full_state(x, s)[: problem.assembler.n_u]),
             self.target, case.analysis.branch, events, resume=resume)
+
+
+def device_extents(body: MeshBody) -> np.ndarray:
+    """Bounding-box extents of the whole device: the body's, doubled across each symmetry
+    plane it keeps (the device is the body and its mirror images)."""
+    extents = geometry.extent(body.mesh).astype(float)
+    for plane in body.planes:
+        extents[plane.axis] = 2.0 * float(np.abs(body.mesh.p[plane.axis]
+                                                 - plane.position).max())
+    return extents
 
 
 def _resume_of(point: dict | None) -> dict | None:
