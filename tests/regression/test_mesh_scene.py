@@ -519,3 +519,32 @@ def test_an_interrupted_run_resumes_to_the_uninterrupted_answer(tmp_path, monkey
             assert resumed["quantities"][name] == pytest.approx(value, rel=1e-7, abs=1e-12), name
     assert len(read_results(out).path["temperature"]) == len(
         read_results(reference_out).path["temperature"])
+
+
+@pytest.mark.parametrize("director, broken", [
+    ({"pattern": "splay_bend", "axis": 2, "from": 0.0, "to": 0.63e-3, "planar": [1, 0, 0]},
+     False),  # turns in the x-z plane: the mid-width mirror keeps it
+    ({"pattern": "twisted_nematic", "axis": 2, "from": 0.0, "to": 0.63e-3, "start": [1, 0, 0],
+      "twist": 90.0}, True),  # turns through y: the mirror image is the opposite twist
+])
+def test_a_director_pattern_keeps_or_breaks_a_declared_symmetry(director, broken):
+    spec = beam(8, 1, 2, 0.15e-3, symmetric=True)
+    spec.materials["beam"] = MaterialSpec("beam", "lce", LCE_E, 0.5, director)
+    scene = build_scene(spec, settings())
+    body = scene.info["body"]
+    assert (body.rollers == ("midwidth",)) is broken
+    assert [p.name for p in body.planes] == ([] if broken else ["midwidth"])
+    # the eigen-stretch is a field at the quadrature points
+    G = body.fe_regions[0].load.eigen_stretch_at(0.5)
+    assert G.shape == (3, 3, body.mesh.nelements, body.assembler.dx.shape[1])
+
+
+def test_a_temperature_gradient_across_a_declared_symmetry_breaks_it():
+    from lce_cli.scenes.mesh.spec import TemperatureField
+
+    spec = beam(8, 1, 2, 0.15e-3, symmetric=True)
+    spec.temperature_field = TemperatureField("linear", axis=1, points=(0.0, 0.3e-3),
+                                              rise=(1.0, 0.5))
+    scene = build_scene(spec, settings())
+    assert scene.info["body"].rollers == ("midwidth",)
+    assert "broken by the temperature field" in scene.info["warnings"][0]
