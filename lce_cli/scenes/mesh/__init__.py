@@ -302,6 +302,22 @@ class ScreenedPathStability(PathStability):
             self._states[key] = super().advance(state, s_from, s_to)
         return self._states[key]
 
+    def correct(self, guess, s: float):
+        """Newton at s from ``guess``; where it fails (close to a critical point the tangent
+        is nearly singular, and on a mesh without an exact symmetry the path is an
+        imperfect one that bends away there), load control with cut-back from the nearest
+        kept path state below s."""
+        from lce_cli.solver.errors import ConvergenceError
+
+        try:
+            return super().correct(guess, s)
+        except ConvergenceError:
+            below = [k for k in self._states if k < s]
+            if below:
+                start = max(below)
+                return self.advance(self._states[start], start, s)
+            return self.advance(self.path.initial_state(), 0.0, s)
+
     def eigen(self, label: str, state, s: float):
         key = (label, float(s))
         # the reference state (s = 0) and the kept path states are each one equilibrium
