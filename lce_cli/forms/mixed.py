@@ -196,6 +196,16 @@ class MixedAssembler:
 
     # ------------------------------------------------------------------ helpers
     @property
+    def element_name(self) -> str:
+        """The displacement/pressure pair, as the summary's ``mesh.element`` reports it."""
+        names = {"ElementHex2": "Q2", "ElementQuad2": "Q2", "ElementHex1": "Q1",
+                 "ElementQuad1": "Q1", "ElementTetP2": "P2", "ElementTriP2": "P2",
+                 "ElementTetP1": "P1", "ElementTriP1": "P1", "ElementTetCCR": "P2+bubbles (CCR)",
+                 "ElementTriCCRNodal": "P2+bubble (CCR)"}
+        name = names.get(type(self.basis.elem).__name__, type(self.basis.elem).__name__)
+        return f"{name}/P1disc" if self.pressure_per_element else name
+
+    @property
     def simplex(self) -> bool:
         return self.cell_type in ("tet", "tri")
 
