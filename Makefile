@@ -31,6 +31,7 @@ bench: venv  ## speed figures: assembly and solve per Newton iteration, solvers,
 	$(BIN)/python bench/bench_solver.py  # LU vs LDL^T (new/reused analysis), inertia; auto rule
 	$(BIN)/python bench/bench_critical.py
 	$(BIN)/python bench/bench_wrinkling.py
+	$(BIN)/python bench/bench_mesh.py  # the gmsh tetrahedral valve: whole lce run at ~15k and ~110k unknowns
 
 bench-peers: venv  ## lce beside FElupe (pip extra 'peers') and CalculiX (ccx on PATH); not in CI
 	$(BIN)/python -m pip install --quiet -e ".[peers]"
