@@ -40,6 +40,25 @@ usual node-to-surface/Gauss-point penalty and converges as the facets are refine
 eps -> infinity the penetration ~ t_N / eps -> 0 and the solution tends to the constrained
 one with an O(1/eps) error.
 
+Facets and quadrature
+---------------------
+The facets are the quadrilaterals of Q2 hexahedra, the triangles of tetrahedra (P2 or the
+CCR element: P2 plus face and interior bubbles) or, in 2D, the edges of quadrilaterals and
+triangles.  Each is the image of a reference facet R, [0, 1]^2, the triangle
+{xi, eta >= 0, xi + eta <= 1} (|R| = 1/2) or [0, 1], and a rule (xi_q, w_q) on R gives
+dA_q = |det DG(xi_q)| w_q (scikit-fem's ``FacetBasis.dx``; |det DG| = 2 * area on an affine
+triangle), so a rule's weights must sum to |R| for its dA to sum to the facet measure.
+The default penalty rule integrates the smooth part of the tangent integrand N_a N_b
+exactly: degree 4 on quadrilaterals and edges (Q2 / P2 traces; 3 x 3 or 3 Gauss points),
+degree 6 on triangles, where the CCR trace is P2 plus the cubic face bubble (12 points; the
+degree-4 rule has 6 points for a facet's 7 trace functions, so a contact zone of one facet,
+a first touch, would have a penetration mode that no penalty point sees, and even a whole
+face of 16 such facets has one: its 96 points see 60 of its 61 trace functions).  The
+diagnostics of :meth:`PenaltyWall.statistics` use a separate, finer sampling of R
+(:func:`_sampling_rule`, :func:`_triangle_sampling_rule`): the composite midpoint rule on
+samples^(d-1) congruent sub-cells (sub-squares, or the sub-triangles of the uniform
+subdivision of the triangle's edges into ``samples``), whose points all lie in R.
+
 In 2D (plane strain/stress) dA is a length and forces are per unit out-of-plane thickness
 (N/m), as in the assembler's residual.  Everything is vectorised over facets and points.
 """
@@ -50,6 +69,7 @@ from collections.abc import Callable
 
 import numpy as np
 from skfem import CellBasis, FacetBasis
+from skfem.refdom import RefTri
 
 Offset = float | Callable[[float], float]
 
@@ -92,7 +112,8 @@ class PenaltyWall:
 
     Parameters
     ----------
-    basis: the assembler's scalar Q2 ``CellBasis`` (``MixedAssembler.basis``); its dof
+    basis: the assembler's scalar displacement ``CellBasis`` (``MixedAssembler.basis``: Q2 on
+        hexahedra and quadrilaterals, P2 or CCR on tetrahedra and triangles); its dof
         numbering is reused so that node numbers match the displacement numbering
         dof = dim * node + component of :class:`lce_cli.model.FEProblem`.
     facets: boundary facet indices, or a predicate ``x -> bool array`` passed to
@@ -101,16 +122,19 @@ class PenaltyWall:
         vector, or length 3 with a zero third component).
     offset: n . (a point of the wall), a number or a function of the load parameter.
     penalty: eps in N/m^3 (see :func:`auto_penalty`).
-    intorder: facet quadrature order of the penalty integral (4: three Gauss points per facet
-        direction, exact for the smooth part of the Q2 integrand).
-    samples: sub-cells per facet direction of the sampling used by :meth:`statistics` for
-        the contact measure (midpoint rule) and the maximum penetration (midpoints plus the
-        closed grid, facet edges included), so that these are resolved to h / samples instead
-        of to the spacing of the few Gauss points.
+    intorder: facet quadrature order of the penalty integral; ``None`` (default) is 4 on
+        quadrilateral facets and edges (three Gauss points per facet direction, exact for the
+        smooth part of the Q2 / P2 integrand) and 6 on triangular facets (exact for the CCR
+        trace, P2 plus the cubic face bubble); see the module docstring.
+    samples: sub-cells per facet edge of the sampling used by :meth:`statistics` for the
+        contact measure (midpoint rule on samples^(d-1) sub-squares or sub-triangles) and the
+        maximum penetration (those midpoints plus the closed lattice j/samples, facet edges
+        and corners included), so that these are resolved to h / samples instead of to the
+        spacing of the few Gauss points.
     """
 
     def __init__(self, basis: CellBasis, facets: np.ndarray | Callable, normal, offset: Offset,
-                 penalty: float, intorder: int = 4, samples: int = 8):
+                 penalty: float, intorder: int | None = None, samples: int = 8):
         mesh = basis.mesh
         self.dim = mesh.dim()
         if callable(facets):
@@ -131,12 +155,16 @@ class PenaltyWall:
             raise ValueError("the penalty must be positive")
         self.penalty = float(penalty)
         self.n_u = self.dim * basis.N
+        self.triangular_facets = issubclass(mesh.brefdom, RefTri)
+        if intorder is None:
+            intorder = 6 if self.triangular_facets else 4
         self.facet_basis = FacetBasis(mesh, basis.elem, facets=self.facets, intorder=intorder,
                                       dofs=basis.dofs)
         self._quad = _SurfacePoints(self.facet_basis, self.normal)
+        rule = (_triangle_sampling_rule(samples) if self.triangular_facets
+                else _sampling_rule(self.dim - 1, samples))
         self._sample = _SurfacePoints(
-            FacetBasis(mesh, basis.elem, facets=self.facets, dofs=basis.dofs,
-                       quadrature=_sampling_rule(self.dim - 1, samples)),
+            FacetBasis(mesh, basis.elem, facets=self.facets, dofs=basis.dofs, quadrature=rule),
             self.normal)
 
     # ------------------------------------------------------------------ geometry
@@ -147,8 +175,14 @@ class PenaltyWall:
 
     @property
     def element_size(self) -> float:
-        """Mean size of the contact facets, measure^(1/(d-1)), for :func:`auto_penalty`."""
+        """Mean size h of the contact facets, for :func:`auto_penalty`: the length of an edge,
+        sqrt(area) of a quadrilateral (the geometric mean of its sides), and sqrt(2 * area)
+        of a triangle (the side of the square it is half of: exactly the spacing h of a
+        tetrahedral mesh made by cutting h-cubes, i.e. the value of the hexahedral mesh of
+        the same spacing, and 0.93 times the side of an equilateral triangle)."""
         measure = self.facet_basis.dx.sum(axis=1)
+        if self.triangular_facets:
+            return float(np.mean(np.sqrt(2.0 * measure)))
         return float(np.mean(measure ** (1.0 / (self.dim - 1))))
 
     def gap(self, u_full: np.ndarray, load_parameter: float = 0.0) -> np.ndarray:
@@ -204,8 +238,9 @@ class PenaltyWall:
 
         ``max_penetration`` (m, >= 0), the contact measure on the reference surface where
         g < 0 (``contact_length`` in 2D, ``contact_area`` in 3D, also as ``contact_measure``)
-        are taken on a fine sampling of the facets (``samples`` per direction, facet edges
-        included) and at the penalty points, so the contact front is located to h / samples;
+        are taken on a fine sampling of the facets (``samples`` sub-cells per facet edge,
+        facet edges and corners included, every point inside its facet) and at the penalty
+        points, so the contact front is located to h / samples;
         ``max_contact_pressure`` = eps * (largest penetration at the penalty points) (Pa,
         nominal) is the largest pressure the discretisation applies.  ``contact_force`` =
         int t_N dA at the penalty quadrature points (N; N/m in 2D) is exactly the normal
@@ -278,6 +313,30 @@ def _sampling_rule(dim: int, samples: int) -> tuple[np.ndarray, np.ndarray]:
     weights = np.concatenate([np.full(mid.shape[1], 1.0 / samples**dim),
                               np.zeros(closed.shape[1])])
     return np.hstack([mid, closed]), weights
+
+
+def _triangle_sampling_rule(samples: int) -> tuple[np.ndarray, np.ndarray]:
+    """Points on the reference triangle {xi, eta >= 0, xi + eta <= 1} for the statistics: the
+    centroids of the samples^2 congruent sub-triangles of its uniform subdivision (the
+    samples (samples + 1) / 2 upright ones with corner (i, j) / samples, i + j <= samples - 1,
+    and the samples (samples - 1) / 2 inverted ones, i + j <= samples - 2), each of weight
+    1 / (2 samples^2) (summing to 1/2, the reference area: the composite midpoint rule of the
+    contact measure), followed by the closed lattice (i, j) / samples, i + j <= samples, with
+    zero weight (the facet's edges and corners, for the maximum penetration).  Every point
+    lies in the triangle."""
+    if samples < 1:
+        raise ValueError("samples must be >= 1")
+    i, j = (g.ravel() for g in np.meshgrid(np.arange(samples), np.arange(samples),
+                                            indexing="ij"))
+    up, down = i + j <= samples - 1, i + j <= samples - 2
+    centroids = np.hstack([np.array([i[up] + 1.0 / 3.0, j[up] + 1.0 / 3.0]),
+                           np.array([i[down] + 2.0 / 3.0, j[down] + 2.0 / 3.0])]) / samples
+    k, m = (g.ravel() for g in np.meshgrid(np.arange(samples + 1), np.arange(samples + 1),
+                                            indexing="ij"))
+    lattice = np.array([k, m])[:, k + m <= samples] / samples
+    weights = np.concatenate([np.full(centroids.shape[1], 0.5 / samples**2),
+                              np.zeros(lattice.shape[1])])
+    return np.hstack([centroids, lattice]), weights
 
 
 __all__ = ["PenaltyWall", "auto_penalty", "resolve_penalty"]
