@@ -810,10 +810,24 @@ def _symmetric_parts(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray, np.ndarr
 _REFINED_RESIDUAL = 1e-9  # relative residual a solve with perturbed pivots must reach
 
 
+def _preconditioned_gmres(matrix, rhs: np.ndarray, start: np.ndarray,
+                          preconditioner: Callable[[np.ndarray], np.ndarray],
+                          iterations: int = 20) -> np.ndarray:
+    """GMRES on ``matrix x = rhs`` from ``start``, right-preconditioned by an (approximate)
+    factorization; returns the best iterate (the caller checks its residual)."""
+    import scipy.sparse.linalg as spla
+
+    operator = spla.LinearOperator(matrix.shape, matvec=preconditioner, dtype=float)
+    x, _ = spla.gmres(matrix, rhs, x0=start, M=operator, rtol=0.1 * _REFINED_RESIDUAL,
+                      atol=0.0, restart=iterations, maxiter=1)
+    return x
+
+
 def _checked_solve(csr: sp.csr_matrix, scale: np.ndarray, handle: _Pardiso, slot: int,
                    upper: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
     """Solves of D A D with PARDISO's (perturbed, iteratively refined) LDL^T whose residual is
-    checked; past ``_REFINED_RESIDUAL`` the solve (and every later one) goes to SuperLU of the
+    checked; past ``_REFINED_RESIDUAL`` GMRES preconditioned by the factorization corrects it,
+    and if that fails too the solve (and every later one) goes to SuperLU of the
     equilibrated A (z = D y solves A z = D^-1 b), which raises if A is singular."""
     scaled_matrix = sp.diags(scale) @ csr @ sp.diags(scale)
     fallback: list[Callable[[np.ndarray], np.ndarray]] = []
@@ -834,10 +848,18 @@ def _checked_solve(csr: sp.csr_matrix, scale: np.ndarray, handle: _Pardiso, slot
         return fallback[0](rhs)
 
     def refined(rhs: np.ndarray) -> np.ndarray:
+        if rhs.ndim > 1:
+            return np.column_stack([refined(rhs[:, j]) for j in range(rhs.shape[1])])
         if not fallback:
             x = handle.solve(slot, upper, rhs)
-            residual = np.linalg.norm(scaled_matrix @ x - rhs)
             size = max(float(np.linalg.norm(rhs)), 1e-300)
+            if np.linalg.norm(scaled_matrix @ x - rhs) <= _REFINED_RESIDUAL * size:
+                return x
+            # a perturbed pivot is a low-rank error of the factorization: GMRES preconditioned
+            # by it removes that error in a few iterations (each one PARDISO solve)
+            x = _preconditioned_gmres(scaled_matrix, rhs, x,
+                                      lambda b: handle.solve(slot, upper, b))
+            residual = np.linalg.norm(scaled_matrix @ x - rhs)
             if residual <= _REFINED_RESIDUAL * size:
                 return x
             logger.debug("PARDISO's refined solution has residual %.1e: SuperLU takes over",
