@@ -112,3 +112,54 @@ def test_mesh_microvalve_tet_case_critical_point(tmp_path):
     # built-in converged value 65.2613 degC (docs/microvalve_study.md, Richardson); the
     # 0.3 mm tetrahedra (732 elements, 15k unknowns) are within 0.15 K of it
     assert summary["quantities"]["T_critical"] == pytest.approx(65.2613, abs=0.15)
+
+
+def _eigen_stretch(director, convention: str, T_ref: float, T: float) -> np.ndarray:
+    """G of eq. 1 computed here (not by the code under test)."""
+    r = lambda T: 1 + 0.5 * max(1 - T / 80.5, 0.0) ** 0.26  # noqa: E731
+    n = np.asarray(director, float) / np.linalg.norm(director)
+    along, across = np.outer(n, n), np.eye(3) - np.outer(n, n)
+    if convention == "multiplicative":
+        rho = r(T) / r(T_ref)
+        return rho * along + rho**-0.5 * across
+    return np.eye(3) + (r(T) - r(T_ref)) * along + (r(T) ** -0.5 - r(T_ref) ** -0.5) * across
+
+
+@pytest.mark.parametrize("convention", ["multiplicative", "additive"])
+def test_free_cube_on_an_unstructured_tetrahedral_mesh_follows_eq1(tmp_path, convention):
+    """The cuboid test as a user would pose it on their own mesh: a gmsh cube of unstructured
+    tetrahedra, a tilted director, no boundary condition (the scene's 3-2-1 support): the
+    cube must stay stress-free and deform by F with F^T F = G^2 (eq. 1) at every vertex."""
+    import gmsh
+
+    target = tmp_path / "cube.msh"
+    gmsh.initialize()
+    try:
+        gmsh.option.setNumber("General.Terminal", 0)
+        gmsh.model.occ.addBox(0, 0, 0, 1, 1, 1)
+        gmsh.model.occ.synchronize()
+        gmsh.option.setNumber("Mesh.MeshSizeMax", 0.7)
+        gmsh.model.mesh.generate(3)
+        gmsh.write(str(target))
+    finally:
+        gmsh.finalize()
+    director = [1.0, 2.0, 3.0]
+    summary = run_case({
+        "scene": "mesh", "model": "3d", "geometry": {"mesh": str(target), "unit": "mm"},
+        "lce": {"convention": convention},
+        "materials": {"all": {"type": "lce", "E": "60 kPa", "nu": 0.5, "director": director}},
+        "temperature": {"reference": 30, "final": 70, "steps": 2},
+        "analysis": {"rtol": 1e-12},
+        "output": {"plots": False, "xdmf": False}}, out=tmp_path / "out")
+    assert summary["status"] == "ok", summary.get("reasons")
+    assert summary["mesh"]["cell_type"] == "tetra"
+    assert summary["quantities"]["max_von_mises"] <= 1e-9 * 60e3
+    results = read_results(tmp_path / "out")
+    u = results.step_fields(results.steps[-1])["displacement"]
+    X = results.points
+    A = np.column_stack([X, np.ones(X.shape[0])])
+    coefficients, *_ = np.linalg.lstsq(A, u, rcond=None)
+    assert np.abs(A @ coefficients - u).max() < 1e-12  # affine to round-off (m)
+    F = np.eye(3) + coefficients[:3].T
+    G = _eigen_stretch(director, convention, 30.0, 70.0)
+    np.testing.assert_allclose(F.T @ F, G @ G, atol=1e-10)
