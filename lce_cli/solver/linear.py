@@ -807,7 +807,9 @@ def _symmetric_parts(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray, np.ndarr
     return pattern, scale, upper
 
 
-_REFINED_RESIDUAL = 1e-9  # relative residual a solve with perturbed pivots must reach
+_REFINED_RESIDUAL = 1e-10  # relative residual a solve with perturbed pivots must reach
+# below this size a perturbed LDL^T hands over to SuperLU (exact solves, cheap there)
+CHECKED_SOLVE_MIN_SIZE = 10_000
 
 
 def _preconditioned_gmres(matrix, rhs: np.ndarray, start: np.ndarray,
@@ -886,14 +888,18 @@ def _factorize_symmetric(csr: sp.csr_matrix, pattern: _Pattern, scale: np.ndarra
 
             weakref.finalize(scaled_solve, handle.release, slot)
             return Factorization(scaled_solve, scale, scale, "pardiso", True, counts)
-        # perturbed pivots: PARDISO refines each solution iteratively, which restores it
-        # when the perturbation was a round-off pivot of a regular matrix (one pivot on the
-        # CCR tetrahedra's tangents: residual 4e-10 where SuperLU took 8x longer); every
-        # solution is checked, and the first one the refinement did not restore hands this
-        # factorization to SuperLU (which also decides whether the matrix is singular)
-        logger.debug("PARDISO LDL^T perturbed %d pivots; solutions checked", counts[2])
-        return Factorization(_checked_solve(csr, scale, handle, slot, upper), scale, scale,
-                             "pardiso", True, counts)
+        # perturbed pivots.  A small system goes to SuperLU, whose solves are exact to
+        # round-off (a resumed run then repeats the uninterrupted one to 1e-15: the wrinkling
+        # wavelength moves by 1e-6 under 1e-10-accurate solves).  A large one keeps PARDISO,
+        # which refines each solution iteratively (one perturbed pivot on the CCR tetrahedra's
+        # tangents: residual 4e-10, where SuperLU took 8x longer and twice the memory); every
+        # solution is checked (then GMRES on the factorization, then SuperLU).
+        if csr.shape[0] >= CHECKED_SOLVE_MIN_SIZE:
+            logger.debug("PARDISO LDL^T perturbed %d pivots; solutions checked", counts[2])
+            return Factorization(_checked_solve(csr, scale, handle, slot, upper), scale,
+                                 scale, "pardiso", True, counts)
+        logger.debug("PARDISO LDL^T perturbed %d pivots; re-checking with SuperLU", counts[2])
+        handle.release(slot)
     else:
         counts = None
     scaled, row_scale, col_scale = _equilibrate(csr)
