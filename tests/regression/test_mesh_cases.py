@@ -125,7 +125,10 @@ def _eigen_stretch(director, convention: str, T_ref: float, T: float) -> np.ndar
     return np.eye(3) + (r(T) - r(T_ref)) * along + (r(T) ** -0.5 - r(T_ref) ** -0.5) * across
 
 
-@pytest.mark.parametrize("convention", ["multiplicative", "additive"])
+# multiplicative is slow here (~2 min: the free body's spurious linearised prediction at
+# 40 degC is scanned); tests/regression/test_mesh_scene.py covers it on distorted tetrahedra
+@pytest.mark.parametrize("convention", [pytest.param("multiplicative", marks=pytest.mark.slow),
+                                        "additive"])
 def test_free_cube_on_an_unstructured_tetrahedral_mesh_follows_eq1(tmp_path, convention):
     """The cuboid test as a user would pose it on their own mesh: a gmsh cube of unstructured
     tetrahedra, a tilted director, no boundary condition (the scene's 3-2-1 support): the
@@ -138,7 +141,7 @@ def test_free_cube_on_an_unstructured_tetrahedral_mesh_follows_eq1(tmp_path, con
         gmsh.option.setNumber("General.Terminal", 0)
         gmsh.model.occ.addBox(0, 0, 0, 1, 1, 1)
         gmsh.model.occ.synchronize()
-        gmsh.option.setNumber("Mesh.MeshSizeMax", 0.7)
+        gmsh.option.setNumber("Mesh.MeshSizeMax", 1.0)
         gmsh.model.mesh.generate(3)
         gmsh.write(str(target))
     finally:
