@@ -105,6 +105,7 @@ def test_mesh_microvalve_case_buckles_into_the_wall(hexahedral_valve):
     assert quantities["max_deflection"] == pytest.approx(0.35e-3, rel=0.05)
 
 
+@pytest.mark.slow  # minutes: the imperfect bifurcation of the unstructured mesh (docs/mesh.md)
 def test_mesh_microvalve_tet_case_critical_point(tmp_path):
     summary = run_case(CASES / "mesh_microvalve_tet.yaml", out=tmp_path / "out", overrides=[
         "mesh.refinement=1", "analysis.stop_after=critical"])
