@@ -16,6 +16,34 @@ the critical point, and the class names the mode.  The cost is kept down in thre
    the check repeats.  If no prediction lies in range, the path is solved to the end and every
    class is checked there: all positive is the answer "no instability up to T_final".
 
+**Imperfect paths.**  All of this assumes a perfect bifurcation: the fundamental path goes
+straight through s_c and on (unstable), mu_c changes sign there.  On a mesh that is not exactly
+symmetric (an unstructured mesh of a symmetric device) the bifurcation is imperfect: the path
+deflects along the mode like 1 / (1 - s / s_c); a Newton solve at a trial point just past s_c
+fails (the straight predictor is far from the buckled branch), or lands on the stable
+buckled branch (mu positive again) or on the unstable complementary one (mu negative), and
+secant or Illinois steps between such points locate nothing.  Two signs mark it: a solve (path
+or eigen-solve) that fails at a trial point, or the lowest eigenvalue rising with s between
+two positive values once it has halved from the reference value (a perfect path's falls
+there).  Then the search stops and fits instead (``march`` in :func:`first_critical`): near
+an imperfect pitchfork every equilibrium, whatever branch Newton found it on, has
+
+    mu = mu_perfect(s) + C a^2 + ...,   a = phi^T M x  (the state's amplitude along the mode)
+
+to leading order (Koiter), with mu_perfect locally linear, so the zero of the fitted
+alpha + beta s over the four points nearest to it is the perfect crossing; points are added
+by load control from the highest stable point below, halfway to the estimate, until leaving
+any one of the four out moves it by less than ``tolerance`` (on the tetrahedral microvalve
+the points of the aborted secant already agree to 3e-7 in s, the tolerance being 2e-5).  A
+class whose mode is not on the path's space (no amplitude: a parity class of a path solved on
+its symmetric subspace, which is perfect) is fitted by a line through its stable points below
+the first that rose or was negative.  The result is marked ``imperfect`` (also where a perfect
+path's solves fail past s_c: the crossing is then extrapolated too) with the extrapolation
+distance from the state reported, the path's amplitude along the mode below it and a
+Southwell estimate (a = s_c a / s - a0 through the two highest points) as an independent
+check.  A perfect problem meets neither sign, and its search is the one above, call for call
+(its numbers to the last digit).
+
 :func:`locate_crossing` is the one sign-change routine of the package (Illinois regula falsi
 on a scalar function of the load parameter, each evaluation a Newton solve of the path).
 """
@@ -69,6 +97,7 @@ class ClassStability:
     eigenvalue_reference: float = math.nan
     crossing: float = math.inf            # located load parameter of the sign change
     eigenvalue_at_critical: float = math.nan
+    imperfect: bool = False               # crossing fitted, not located (module docstring)
 
 
 @dataclass
@@ -82,10 +111,34 @@ class CriticalResult:
     classes: dict[str, ClassStability] = field(default_factory=dict)
     solves: int = 0
     eigensolves: int = 0
+    # an imperfect bifurcation (module docstring): ``load_parameter`` is the perfect crossing
+    # fitted to the points about it; ``state``/``mode`` (and the class's
+    # ``eigenvalue_at_critical``, then positive) those of the highest stable path point solved
+    # below it, at ``state_load_parameter``; ``extrapolation`` = load_parameter minus that
+    imperfect: bool = False
+    state_load_parameter: float = math.nan   # == load_parameter for a located crossing
+    extrapolation: float = 0.0
+    extrapolation_change: float = 0.0        # largest move of the fit leaving one point out
+    imperfection_reason: str = ""            # what showed the path to be imperfect
+    # (s, a): the path's amplitude along the mode (a = phi^T M x, phi M-normalised, the mode
+    # of the lowest fitted point) at the stable points solved up to the state reported; empty
+    # where the mode lives on another space than the path (a parity class of a symmetric path)
+    amplitudes: list[tuple[float, float]] = field(default_factory=list)
+    southwell: float = math.nan              # s_c from a = s_c (a / s) - a0 (two highest points)
 
     @property
     def found(self) -> bool:
         return math.isfinite(self.load_parameter)
+
+    @property
+    def amplification(self) -> float:
+        """(a / s) at the highest of ``amplitudes`` over (a / s) at the lowest (s > 0): 1 on
+        a linear path, (s_c - s_low) / (s_c - s_high) for an imperfect pitchfork."""
+        points = [(s, a) for s, a in self.amplitudes if s > 0]
+        if len(points) < 2 or points[0][1] == 0:
+            return math.nan
+        (s_low, a_low), (s_high, a_high) = points[0], points[-1]
+        return abs((a_high / s_high) / (a_low / s_low))
 
 
 class PathStability:
@@ -131,9 +184,33 @@ class PathStability:
             return math.inf
 
 
+class _Beyond(Exception):
+    """A trial point past the knee of an imperfect path: its solve failed (``mu`` None), or
+    its lowest eigenvalue rose above that of a point below it."""
+
+    def __init__(self, s: float, mu: float | None, reason: str):
+        super().__init__(reason)
+        self.s, self.mu, self.reason = s, mu, reason
+
+
+@dataclass
+class _Imperfect:
+    s_state: float
+    extrapolation: float
+    change: float
+    reason: str
+    amplitudes: list[tuple[float, float]]
+    southwell: float
+
+
 def first_critical(stability: PathStability, s_max: float, tolerance: float,
-                   order: Sequence[str] | None = None) -> CriticalResult:
-    """The first sign change of the lowest eigenvalue over all classes on (0, s_max]."""
+                   order: Sequence[str] | None = None, max_march: int = 16) -> CriticalResult:
+    """The first sign change of the lowest eigenvalue over all classes on (0, s_max].
+
+    On an imperfect path (module docstring) the crossing is fitted with at most
+    ``max_march`` further path solves, and the result says so (``imperfect``).  Raises
+    :class:`SolverError` only for a class unstable at the reference state, or when no point
+    beyond the reference can be solved at all."""
     labels = list(order or stability.views)
     state0 = stability.path.initial_state()
     info = {label: ClassStability(label) for label in labels}
@@ -148,37 +225,247 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
         stability.shift[label] = -0.5 * mu0
         info[label].predicted = stability.predict(label, state0, 0.0)
 
+    # every (s, mu) evaluated per class: a rise of mu with s near a crossing marks an
+    # imperfect path
+    records: dict[str, list[tuple[float, float]]] = {label: [] for label in labels}
+    # every point solved per class, (s, mu, state, mode): the march starts from them
+    solved: dict[str, list[tuple[float, float, Any, Any]]] = {label: [] for label in labels}
+
+    def checked(label, s, mu):
+        """Record (s, mu); :class:`_Beyond` if mu rose with s between two positive values, the
+        lower already under half the reference value (near a crossing: a perfect path's
+        lowest eigenvalue falls monotonically there)."""
+        near = 0.5 * info[label].eigenvalue_reference
+        for s_i, mu_i in records[label]:
+            if s_i < s and 0 < mu_i < mu and mu_i < near:
+                records[label].append((s, mu))
+                raise _Beyond(s, mu, f"the lowest eigenvalue rose from {mu_i:.4g} at s ="
+                                     f" {s_i:.6g} to {mu:.4g} at s = {s:.6g}")
+            if s_i > s and 0 < mu < mu_i and mu < near:
+                records[label].append((s, mu))
+                raise _Beyond(s_i, mu_i, f"the lowest eigenvalue rose from {mu:.4g} at s ="
+                                         f" {s:.6g} to {mu_i:.4g} at s = {s_i:.6g}")
+        records[label].append((s, mu))
+
+    def evaluator(label):
+        """evaluate(s, start) for the secant and Illinois steps: a Newton solve of the path
+        from the start's state, an eigen-solve; a failure or a rise is :class:`_Beyond`."""
+        def evaluate(s, start):
+            try:
+                state = stability.correct(start[1], s)
+                mu, mode = stability.eigen(label, state, s)
+            except SolverError as error:
+                raise _Beyond(s, None, f"the solve at s = {s:.6g} failed"
+                                       f" ({type(error).__name__}: {error})") from error
+            solved[label].append((s, mu, state, mode))
+            checked(label, s, mu)
+            return mu, (s, state, mode)
+        return evaluate
+
+    def projector(label, point):
+        """x -> phi^T M x (phi: ``point``'s mode, M-normalised), or None where the class's
+        mode does not live on the path's space (a class view of a symmetric path)."""
+        _, _, state, mode = point
+        if mode is None or state is None:
+            return None
+        try:
+            mass = stability_mass(stability.views[label])
+        except (SolverError, AttributeError, TypeError):
+            return None
+        if mass.shape[0] != mode.size or mode.size != np.asarray(state).size:
+            return None
+        weighted = mass @ mode
+        norm = float(mode @ weighted)
+        if not norm > 0:
+            return None
+        weighted = weighted / math.sqrt(norm)
+        return lambda x: float(weighted @ x)
+
+    def amplitude(label, chosen):
+        """:func:`projector` on the mode of the lowest of ``chosen`` (the farthest below the
+        knee: the mode tilts toward the path's own deformation as the amplitude grows, and
+        phi^T M x would then read that deformation as amplitude)."""
+        lowest = min((p for p in chosen if p[3] is not None), key=lambda p: p[0], default=None)
+        return projector(label, lowest) if lowest is not None else None
+
+    def koiter_fit(chosen, project):
+        """The zero of the perfect part of mu = alpha + beta s + C a^2 (least squares over
+        ``chosen``; without an amplitude, of the line alpha + beta s), or None."""
+        s = np.array([p[0] for p in chosen])
+        mu = np.array([p[1] for p in chosen])
+        middle, width = 0.5 * (s.max() + s.min()), s.max() - s.min()
+        if not width > 0:
+            return None
+        columns = [np.ones(s.size), (s - middle) / width]
+        if project is not None:
+            a2 = np.array([project(p[2]) ** 2 for p in chosen])
+            if a2.max() > 0 and s.size > 2:
+                columns.append(a2 / a2.max())
+        matrix = np.column_stack(columns)
+        if np.linalg.matrix_rank(matrix) < matrix.shape[1]:
+            return None
+        alpha, beta = np.linalg.lstsq(matrix, mu, rcond=None)[0][:2]
+        if not (np.isfinite(alpha) and beta < 0):
+            return None
+        return float(middle - alpha / beta * width)
+
+    def koiter_estimate(label, points, guess):
+        """(crossing, spread, chosen): :func:`koiter_fit` over the four points nearest to the
+        guess (iterated: the nearest to the estimate), ``spread`` the largest move of the
+        estimate when one of them is left out (inf with fewer than four: no check)."""
+        crossing, chosen = None, []
+        for _ in range(5):
+            nearest = sorted(points, key=lambda p: (abs(p[0] - guess), p[0]))[:4]
+            if len(nearest) < 2:
+                return None, math.inf, nearest
+            project = amplitude(label, nearest)
+            estimate = koiter_fit(nearest, project)
+            if estimate is None:
+                return crossing, math.inf, chosen
+            same = [id(p) for p in nearest] == [id(p) for p in chosen]
+            crossing, chosen = estimate, nearest
+            if same:
+                break
+            guess = estimate
+        spread = math.inf
+        if len(chosen) >= 4:
+            project = amplitude(label, chosen)
+            subsets = [koiter_fit(chosen[:i] + chosen[i + 1:], project) for i in range(4)]
+            if all(value is not None for value in subsets):
+                spread = max(abs(value - crossing) for value in subsets)
+        return crossing, spread, chosen
+
+    def march(label, beyond: _Beyond):
+        """The crossing of an imperfect path, from the points about it (module docstring).
+
+        Near an imperfect pitchfork every equilibrium (the path bending through its knee, the
+        buckled branch, the unstable one Newton finds from a far start) has a lowest eigenvalue
+        mu = mu_perfect(s) + C a^2 to leading order in the mode amplitude a, with mu_perfect
+        locally linear: the perfect crossing is the zero of the fitted alpha + beta s
+        (:func:`koiter_estimate` over the four points nearest to it, whatever branch they lie
+        on).  While leaving one of them out moves the estimate by ``tolerance`` or more, or
+        none of them is a stable point below it, a further point is solved by load control
+        from the highest stable point below the estimate, halfway to it (never at or past a
+        point whose solve failed); at most ``max_march`` of them, then the estimate that moved
+        least is kept."""
+        failed = [beyond.s] if beyond.mu is None else []
+        reference = (0.0, info[label].eigenvalue_reference, state0, None)
+        points = [p for p in solved[label] if p[0] > 0]
+        guess = min(points, key=lambda p: abs(p[1]))[0] if points else math.nan
+        estimates: list[tuple[float, float, list]] = []  # (crossing, spread, chosen)
+        evaluations = 0
+        measured = None  # whether the mode amplitude can be measured (a mode on the path)
+
+        def usable():
+            """Without an amplitude the knee cannot be fitted: then only the stable points
+            below it (mu falling in s, below the first that rose or was negative)."""
+            if measured:
+                return points
+            kept = []
+            for point in sorted(points, key=lambda p: p[0]):
+                if not (0 < point[1] < (kept[-1][1] if kept else math.inf)):
+                    break
+                kept.append(point)
+            return kept
+
+        while True:
+            if measured is None:
+                probe = next((p for p in points if p[3] is not None), None)
+                if probe is not None:
+                    measured = projector(label, probe) is not None
+            candidates = usable()
+            fitted = [reference] + candidates if len(candidates) < 3 else candidates
+            crossing = None
+            if len(fitted) >= 2:
+                if not math.isfinite(guess):
+                    guess = fitted[-1][0]
+                crossing, spread, chosen = koiter_estimate(label, fitted, guess)
+            if crossing is not None:
+                guess = crossing
+                estimates.append((crossing, spread, chosen))
+                # done once consistent, and with a stable point of the path below the crossing
+                # among the four (else one is solved: the state reported, the amplitudes)
+                if spread < tolerance and any(0 < p[1] and p[0] < crossing for p in chosen):
+                    break
+            if evaluations >= max_march:
+                break
+            bound = min(failed + [s_max])
+            if not measured:  # never past a point that rose or was negative either
+                bound = min([bound] + [p[0] for p in points if p not in candidates])
+            target = min(crossing, bound) if crossing is not None else bound
+            below = [p for p in [reference] + candidates if 0 < p[1] and p[0] < target]
+            base = max(below, key=lambda p: p[0])
+            if target - base[0] < tolerance:
+                break
+            s = base[0] + 0.5 * (target - base[0])
+            evaluations += 1
+            try:
+                x = stability.advance(base[2], base[0], s)
+                mu, mode = stability.eigen(label, x, s)
+            except SolverError:
+                failed.append(s)
+                continue
+            records[label].append((s, mu))
+            solved[label].append((s, mu, x, mode))
+            points.append((s, mu, x, mode))
+        if not estimates:
+            if not points:
+                raise SolverError(f"class {label!r}: no point of the path beyond the reference"
+                                  f" state could be solved ({beyond.reason})")
+            return None  # mu does not fall toward a crossing about the points solved
+        crossing, spread, chosen = min(reversed(estimates), key=lambda e: e[1])
+        if crossing > s_max:
+            return None
+        # the state reported: the highest stable point at or below the crossing
+        below = [p for p in points if p[0] <= crossing and p[1] > 0] or \
+            sorted(points, key=lambda p: abs(p[0] - crossing))[:1]
+        s_state, mu_state, state, mode = max(below, key=lambda p: p[0])
+        project = amplitude(label, chosen)
+        path = sorted([p for p in points if p[1] > 0 and p[0] <= s_state], key=lambda p: p[0])
+        amplitudes = [(p[0], project(p[2])) for p in path] if project is not None else []
+        southwell = math.nan
+        if len(amplitudes) >= 2:
+            (s1, a1), (s2, a2) = amplitudes[-2], amplitudes[-1]
+            denominator = a2 / s2 - a1 / s1
+            if denominator != 0:
+                southwell = (a2 - a1) / denominator
+        info[label].imperfect = True
+        return crossing, mu_state, state, mode, _Imperfect(
+            s_state, crossing - s_state, spread, beyond.reason, amplitudes, southwell)
+
     def crossing_in(label, low, high):
         """Locate class ``label``'s crossing between two evaluated points."""
-        def evaluate(s, start):
-            state = stability.correct(start[1], s)
-            mu, mode = stability.eigen(label, state, s)
-            return mu, (s, state, mode)
-        return locate_crossing(evaluate, low, high, tolerance)
+        return locate_crossing(evaluator(label), low, high, tolerance)
 
     def refine(label):
-        """Secant from the reference and the prediction; bracket + Illinois if it strays."""
+        """Secant from the reference and the prediction; bracket + Illinois if it strays;
+        the march from below where the path shows itself imperfect."""
         s_pred = min(info[label].predicted, s_max)
         mu0 = info[label].eigenvalue_reference
-        x_pred = stability.advance(state0, 0.0, s_pred)
-        mu_pred, mode_pred = stability.eigen(label, x_pred, s_pred)
-
-        def evaluate(s, start):
-            state = stability.correct(start[1], s)
-            mu, mode = stability.eigen(label, state, s)
-            return mu, (s, state, mode)
-
-        found = None
-        if math.isfinite(info[label].predicted):
-            found = secant_crossing(evaluate, (0.0, mu0, (0.0, state0, None)),
-                                    (s_pred, mu_pred, (s_pred, x_pred, mode_pred)),
-                                    tolerance, s_max)
-        if found is not None:
-            s, mu, (_, state, mode) = found
-            if mode is None:
-                mu, mode = stability.eigen(label, state, s)
-            return s, mu, state, mode
-        return bracket(label, (s_pred, mu_pred, x_pred, mode_pred))
+        try:
+            x_pred = stability.advance(state0, 0.0, s_pred)
+            mu_pred, mode_pred = stability.eigen(label, x_pred, s_pred)
+        except SolverError as error:
+            return march(label, _Beyond(
+                s_pred, None, f"the path solve to the prediction s = {s_pred:.6g} failed"
+                              f" ({type(error).__name__}: {error})"))
+        records[label].append((s_pred, mu_pred))
+        solved[label].append((s_pred, mu_pred, x_pred, mode_pred))
+        evaluate = evaluator(label)
+        try:
+            found = None
+            if math.isfinite(info[label].predicted):
+                found = secant_crossing(evaluate, (0.0, mu0, (0.0, state0, None)),
+                                        (s_pred, mu_pred, (s_pred, x_pred, mode_pred)),
+                                        tolerance, s_max)
+            if found is not None:
+                s, mu, (_, state, mode) = found
+                if mode is None:
+                    mu, mode = stability.eigen(label, state, s)
+                return s, mu, state, mode, None
+            return bracket(label, (s_pred, mu_pred, x_pred, mode_pred))
+        except _Beyond as beyond:
+            return march(label, beyond)
 
     def bracket(label, near):
         """Walk from a known point to a sign change (steps of 3 % of it), then Illinois."""
@@ -189,8 +476,14 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
                 if s >= s_max:
                     return None
                 s_new = min(s + step, s_max)
-                x_new = stability.advance(x, s, s_new)
-                mu_new, mode_new = stability.eigen(label, x_new, s_new)
+                try:
+                    x_new = stability.advance(x, s, s_new)
+                    mu_new, mode_new = stability.eigen(label, x_new, s_new)
+                except SolverError as error:
+                    raise _Beyond(s_new, None, f"the path solve to s = {s_new:.6g} failed"
+                                               f" ({type(error).__name__}: {error})") from error
+                solved[label].append((s_new, mu_new, x_new, mode_new))
+                checked(label, s_new, mu_new)
                 low = (s, mu, (s, x, mode))
                 s, mu, x, mode = s_new, mu_new, x_new, mode_new
             high = (s, mu, (s, x, mode))
@@ -200,7 +493,7 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
         s_c, mu_c, (_, state, mode) = crossing_in(label, low, high)
         if mode is None:
             mu_c, mode = stability.eigen(label, state, s_c)
-        return s_c, mu_c, state, mode
+        return s_c, mu_c, state, mode, None
 
     candidates = sorted(labels, key=lambda label: info[label].predicted)
     result = None
@@ -215,11 +508,13 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
         if found is None:
             continue
         if result is None or found[0] < result[0]:
-            result = (found[0], label, found[2], found[3], found[1])
+            result = (found[0], label, found[2], found[3], found[1], found[4])
         info[label].crossing = found[0]
-    # verification at the candidate (or at s_max when nothing was found)
+    # verification at the candidate (or at s_max when nothing was found); an extrapolated
+    # crossing's state is that of its highest path point, checked at its own load parameter
     for _ in range(len(labels)):
-        s_check = result[0] if result is not None else s_max
+        s_check = (result[0] if result[5] is None else result[5].s_state) \
+            if result is not None else s_max
         state_check = result[2] if result is not None else stability.advance(state0, 0.0, s_max)
         earlier = []
         for label in labels:
@@ -238,19 +533,34 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
             tried.add(label)
             low = (0.0, info[label].eigenvalue_reference, (0.0, state0, None))
             high = (s_check, mu, (s_check, state_check, mode))
-            s_c, mu_c, (_, state, mode_c) = crossing_in(label, low, high)
+            imperfect = None
+            try:
+                s_c, mu_c, (_, state, mode_c) = crossing_in(label, low, high)
+            except _Beyond as beyond:
+                marched = march(label, beyond)
+                if marched is None:
+                    continue
+                s_c, mu_c, state, mode_c, imperfect = marched
             if mode_c is None:
                 mu_c, mode_c = stability.eigen(label, state, s_c)
             info[label].crossing = s_c
             if result is None or s_c < result[0]:
-                result = (s_c, label, state, mode_c, mu_c)
+                result = (s_c, label, state, mode_c, mu_c, imperfect)
     if result is None:
         return CriticalResult(math.inf, None, None, None, info, stability.solves,
                               stability.eigensolves)
-    s_c, label, state, mode, mu_c = result
+    s_c, label, state, mode, mu_c, imperfect = result
     info[label].eigenvalue_at_critical = mu_c
+    if imperfect is None:
+        return CriticalResult(s_c, label, state, mode, info, stability.solves,
+                              stability.eigensolves, state_load_parameter=s_c)
     return CriticalResult(s_c, label, state, mode, info, stability.solves,
-                          stability.eigensolves)
+                          stability.eigensolves, imperfect=True,
+                          state_load_parameter=imperfect.s_state,
+                          extrapolation=imperfect.extrapolation,
+                          extrapolation_change=imperfect.change,
+                          imperfection_reason=imperfect.reason,
+                          amplitudes=imperfect.amplitudes, southwell=imperfect.southwell)
 
 
 def class_stage(path, class_problems: dict[str, Any], solvers, keep_path: bool = True
