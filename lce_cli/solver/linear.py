@@ -810,6 +810,8 @@ def _symmetric_parts(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray, np.ndarr
 _REFINED_RESIDUAL = 1e-10  # relative residual a solve with perturbed pivots must reach
 # below this size a perturbed LDL^T hands over to SuperLU (exact solves, cheap there)
 CHECKED_SOLVE_MIN_SIZE = 10_000
+# above this size a checked solve that fails raises instead of calling SuperLU (memory)
+SUPERLU_FALLBACK_MAX_SIZE = 50_000
 
 
 def _preconditioned_gmres(matrix, rhs: np.ndarray, start: np.ndarray,
@@ -835,6 +837,14 @@ def _checked_solve(csr: sp.csr_matrix, scale: np.ndarray, handle: _Pardiso, slot
     fallback: list[Callable[[np.ndarray], np.ndarray]] = []
 
     def superlu() -> Callable[[np.ndarray], np.ndarray]:
+        if csr.shape[0] > SUPERLU_FALLBACK_MAX_SIZE:
+            # SuperLU's fill on a 3D tangent of 105k unknowns passed 18 GB: a solve that
+            # neither refinement nor GMRES restores is a failure the caller handles (Newton
+            # cuts its step back), not a reason to exhaust the machine
+            raise LinearSolverError(
+                f"PARDISO perturbed pivots and its refined solution misses the residual check;"
+                f" {csr.shape[0]} unknowns is too many for the SuperLU fallback"
+                f" (at most {SUPERLU_FALLBACK_MAX_SIZE}): the matrix is nearly singular")
         equilibrated, row, col = _equilibrate(csr)
         lu = _factorize_scipy(equilibrated)
 
