@@ -35,8 +35,11 @@ later factorization runs the numeric phase 22 only, into one of the handle's ``m
 slots (several live factorizations of one pattern: the old and the new Newton tangent, the
 bordered system's tangent next to an eigen-solve's shifted one).  A 3D microvalve run makes 20
 analyses for 318 LDL^T factorizations.  The matching computed with the first values is kept;
-if a later factorization with the reused analysis perturbs a pivot, a fresh analysis on the
-current values is made (a new handle that replaces the cached one) before it is judged.
+if a later factorization with the reused analysis perturbs more pivots than the analysis's
+own first factorization did, a fresh analysis on the current values is made (a new handle
+that replaces the cached one) before it is judged.  (Quadratic tetrahedra with bubbles
+perturb ~11 of 105k pivots under any analysis, and iterative refinement restores the
+solutions to 1e-12: re-analysing each such factorization cost 3x its numeric phase.)
 
 Backends
 --------
@@ -588,6 +591,12 @@ class _Pardiso:
             self.iparm[index - 1] = value
         self.free_slots = list(range(maxfct, 0, -1))
         self.analysed_with_values = False
+        # pivots the first factorization after this handle's analysis perturbed: intrinsic to
+        # the matrix family (quadratic tetrahedra with bubbles: ~1e-4 of the pivots, fixed
+        # by iterative refinement), so a later factorization perturbing no more keeps the
+        # analysis.  Re-analysing on every such factorization cost 3x the numeric phase each
+        # (105k-unknown tangent: analysis 4.8 s, numeric factorization 1.65 s)
+        self.intrinsic_perturbed: int | None = None
         weakref.finalize(self, _release_handle, self.function, self.pt, maxfct, mtype, n, ia,
                          ja, self.perm, self.iparm)
 
@@ -645,21 +654,30 @@ def _pardiso_ldlt_unlocked(pattern: _Pattern, upper: np.ndarray
     handle = pattern.handle
     reused = handle is not None and bool(handle.free_slots)
     if not reused:
-        handle = _Pardiso(-2, pattern.size, pattern.upper_ia, pattern.upper_ja, _MAX_FACTORS)
-        handle.analyse(upper)
-        pattern.handle = handle
+        handle = _fresh_ldlt_handle(pattern, upper)
     else:
         STATS["analysis_reuses"] += 1
     slot, counts = handle.factor(upper)
-    if counts[2] > 0 and reused:
-        logger.debug("PARDISO perturbed %d pivots with a reused analysis: analysing anew",
-                     counts[2])
+    if handle.intrinsic_perturbed is None:
+        handle.intrinsic_perturbed = counts[2]
+    elif counts[2] > handle.intrinsic_perturbed:
+        # more perturbed pivots than this analysis gave on the values it was made with: the
+        # matching may be stale (values of another kind), so a fresh analysis judges
+        logger.debug("PARDISO perturbed %d pivots with a reused analysis (%d with its own"
+                     " values): analysing anew", counts[2], handle.intrinsic_perturbed)
         handle.release(slot)
-        handle = _Pardiso(-2, pattern.size, pattern.upper_ia, pattern.upper_ja, _MAX_FACTORS)
-        handle.analyse(upper)
-        pattern.handle = handle
+        handle = _fresh_ldlt_handle(pattern, upper)
         slot, counts = handle.factor(upper)
+        handle.intrinsic_perturbed = counts[2]
     return handle, slot, counts
+
+
+def _fresh_ldlt_handle(pattern: _Pattern, upper: np.ndarray) -> _Pardiso:
+    """A new LDL^T handle analysed with these values, cached on the pattern."""
+    handle = _Pardiso(-2, pattern.size, pattern.upper_ia, pattern.upper_ja, _MAX_FACTORS)
+    handle.analyse(upper)
+    pattern.handle = handle
+    return handle
 
 
 def _lu_pardiso(scaled: sp.csr_matrix) -> Callable[[np.ndarray], np.ndarray]:
