@@ -160,18 +160,28 @@ class PathStability:
         self.solves = 0
         self.eigensolves = 0
         self.shift: dict[str, float | None] = {label: None for label in views}
+        # report(what, s): called before each path solve and eigen-solve, so a long search
+        # (minutes on a 100k-unknown mesh) can show where it is; None: silent
+        self.report: Callable[[str, float], None] | None = None
+
+    def _announce(self, what: str, s: float) -> None:
+        if self.report is not None:
+            self.report(what, float(s))
 
     # -- counted primitives
     def advance(self, state, s_from: float, s_to: float):
         self.solves += 1
+        self._announce("path solve", s_to)
         return self._solve(state, s_from, s_to)
 
     def correct(self, guess, s: float):
         self.solves += 1
+        self._announce("path solve", s)
         return self._newton(guess, s)
 
     def eigen(self, label: str, state, s: float) -> tuple[float, np.ndarray]:
         self.eigensolves += 1
+        self._announce(f"eigen-solve ({label})", s)
         view = self.views[label]
         return self._lowest(stability_tangent(view, state, s), stability_mass(view),
                             self.shift[label])

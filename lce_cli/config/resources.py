@@ -78,11 +78,14 @@ def element_counts(case: Any) -> tuple[list[int], int]:
     return counts, (4 if len(counts) == 3 else 3)
 
 
-# Scene mesh (unstructured): unknowns per element of the quadratic displacement (nodes per
-# element of a large mesh: P2 tetrahedra ~1.35, Q2 hexahedra ~8, P2 triangles ~2, Q2 quads ~4)
-# times the components, plus the element-local pressures (P1-discontinuous: dimension + 1).
-UNKNOWNS_PER_ELEMENT = {"tetra": 3 * 1.35 + 4, "hexahedron": 3 * 8 + 4,
-                        "triangle": 2 * 2 + 3, "quad": 2 * 4 + 3}
+# Scene mesh (unstructured): unknowns per element of the quadratic displacement times the
+# components, plus the element-local pressures (P1-discontinuous: dimension + 1).  Nodes per
+# element of the default (CCR) simplices: a tetrahedron's vertices, edges, faces and interior
+# bubble ~0.17 + 1.17 + 2 + 1 in the bulk, 4.67 measured with the surface on the 5856-tetrahedron
+# valve (82,029 displacement unknowns; 4.4 at refinement 3); a triangle's 0.5 + 1.5 + 1; Q2
+# hexahedra ~8 (27 shared), Q2 quads ~4.
+UNKNOWNS_PER_ELEMENT = {"tetra": 3 * 4.67 + 4, "hexahedron": 3 * 8 + 4,
+                        "triangle": 2 * 3 + 3, "quad": 2 * 4 + 3}
 
 
 def _mesh_file_size(case: Any) -> tuple[int, int, int] | None:

@@ -359,8 +359,10 @@ class ScreenedPathStability(PathStability):
         return math.inf
 
 
-def critical_point(body: MeshBody, case, load, labels: list[str] | None = None) -> dict:
-    """T_critical over the body's parity classes (or only ``labels``)."""
+def critical_point(body: MeshBody, case, load, labels: list[str] | None = None,
+                   recorder=None, title: str = "critical search") -> dict:
+    """T_critical over the body's parity classes (or only ``labels``); with a ``recorder``,
+    each path solve and eigen-solve of the search shows on its progress bar."""
     classes = body.classes()
     walls = body.walls()
     # the divergence criterion on the full tangent (unsymmetric with a follower pressure)
@@ -371,6 +373,13 @@ def critical_point(body: MeshBody, case, load, labels: list[str] | None = None) 
     keep = labels is None or classes[0].label in labels
     stage = class_stage(path, classes[0].label if keep else None, class_problems,
                         PathSolvers.from_case(case))
+    if recorder is not None:
+        def report(what: str, s: float) -> None:
+            recorder.stage(f"{title}: {what} at T={load.temperature_at(s):.2f} degC"
+                           f" ({stage.solves} solves, {stage.eigensolves} eigen-solves)",
+                           min(s, 1.0))
+
+        stage.report = report
     result = first_critical(stage, s_max=1.0, tolerance=load_tolerance(case, load))
     # T_critical_linear: linearised buckling about the reference state, as predicted (the
     # screening may have discarded it as a starting point: then a note says so)
@@ -408,7 +417,7 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
         quantities.update({k: _number(v) for k, v in point["data"]["quantities"].items()})
         return critical
     recorder.stage("critical point (all symmetry classes)", 0.0)
-    critical = critical_point(body, case, load)
+    critical = critical_point(body, case, load, recorder=recorder)
     critical["class_table"] = class_table(critical["result"], load.temperature_at)
     label = critical["critical_mode"]
     quantities["T_critical"] = critical["T_critical"]
@@ -462,7 +471,8 @@ def error_estimate(scene: Scene, case, recorder, checks: Checks, quantities: dic
         recorder.stage("critical point on the coarser mesh (error estimate)", 0.0)
         coarse_regions = read_mesh(spec.mesh_file, unit_scale=spec.unit_scale,
                                    refinement=spec.refinement - 1)
-        coarse = critical_point(body.on(coarse_regions), case, load, labels=[label])
+        coarse = critical_point(body.on(coarse_regions), case, load, labels=[label],
+                                recorder=recorder, title="coarser mesh (error estimate)")
         scene.info["problems"] += coarse["problems"]
         quantities["T_critical_coarse"] = coarse["T_critical"]
         quantities["T_critical_error_estimate"] = abs(
@@ -476,7 +486,8 @@ def error_estimate(scene: Scene, case, recorder, checks: Checks, quantities: dic
                     " mesh.refinement >= 2 the estimate uses the file at refinement k - 1")
         return
     recorder.stage("critical point on the refined mesh (error estimate)", 0.0)
-    refined = critical_point(body.refined(), case, load, labels=[label])
+    refined = critical_point(body.refined(), case, load, labels=[label], recorder=recorder,
+                             title="refined mesh (error estimate)")
     scene.info["problems"] += refined["problems"]
     quantities["T_critical_refined"] = refined["T_critical"]
     quantities["T_critical_error_estimate"] = abs(
