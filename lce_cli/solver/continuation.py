@@ -81,6 +81,28 @@ def _euler_direction(problem, state: np.ndarray, load_parameter: float) -> np.nd
         return None
 
 
+def _predictor(problem, norm, state: np.ndarray, load: float, target: float,
+               velocity: np.ndarray | None, previous_state: np.ndarray | None,
+               previous_load: float | None) -> np.ndarray:
+    """The guess of the next step at ``target``: the tangent or the secant extrapolation,
+    whichever leaves the smaller residual (see :func:`load_control`); ``state`` itself if
+    neither is available."""
+    candidates = []
+    if velocity is not None and np.all(np.isfinite(velocity)):
+        candidates.append(state + (target - load) * velocity)
+    if previous_state is not None:
+        ratio = (target - load) / (load - previous_load)
+        candidates.append(state + ratio * (state - previous_state))
+    if not candidates:
+        return state
+    if len(candidates) == 1:
+        return candidates[0]
+    sizes = [norm(np.asarray(problem.residual(guess, target), dtype=float))
+             for guess in candidates]
+    sizes = [size if np.isfinite(size) else math.inf for size in sizes]
+    return candidates[int(np.argmin(sizes))]
+
+
 def load_control(problem, state: np.ndarray, load_start: float, load_end: float, *,
                  initial_step: float, min_step: float, max_step: float | None = None,
                  callback: Callback | None = None, stop: Stop | None = None,
@@ -94,9 +116,15 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
     After a quick convergence (``<= quick_iterations``) the next step grows by ``growth_factor``
     up to ``max_step``. The last step is shortened to land exactly on ``load_end``.
 
-    Predictor: the secant through the previous two converged points (a linear extrapolation,
-    which costs nothing and is exact on linear paths); for the first step the Euler tangent
-    ``-K^{-1} dR/ds`` (one extra factorization) so that even a linear problem converges at once.
+    Predictor: of the secant through the previous two converged points (a linear
+    extrapolation, free, exact on linear paths) and the Euler tangent ``-K^{-1} dR/ds`` at the
+    last converged point (one solve with Newton's last factorization), the one with the
+    smaller residual; for the first step the Euler tangent (one extra factorization) so that
+    even a linear problem converges at once.  Why both: past a bifurcation the amplitude grows
+    like sqrt(s - s_c) and in contact the path bends at every new contact point, where the
+    secant overshoots (initial residuals 1e3 times a straight step's on the tetrahedral
+    valve, 8-25 Newton iterations) and the tangent does not; next to a limit point the tangent
+    is nearly singular and the secant is the safer one.
 
     Step sizes are magnitudes; the sign comes from ``load_end - load_start``. The path ends
     at ``load_end`` (status ``completed``), when ``stop`` says so (``stopped``: a quantity
@@ -109,8 +137,11 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
     direction = 1.0 if load_end >= load_start else -1.0
     result = PathResult()
 
+    options["load_velocity"] = True
+    norm = problem_norm(problem)
     start = newton(problem, state, load_start, **options)
     current_state, current_load = start.state, float(load_start)
+    velocity = start.load_velocity
     _record(result, 0, current_load, current_state, start.iterations, 0.0, keep_states, callback)
     if stop is not None and stop(current_load, current_state):
         result.status = "stopped"
@@ -126,13 +157,10 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
         # lands on load_end itself, so the path's last point is exactly load_end
         this_step = remaining if step_size >= remaining - tolerance else step_size
         target = load_end if this_step == remaining else current_load + direction * this_step
-        if previous_state is not None:
-            ratio = (target - current_load) / (current_load - previous_load)
-            predictor = current_state + ratio * (current_state - previous_state)
-        else:
+        if velocity is None and previous_state is None:
             velocity = _euler_direction(problem, current_state, current_load)
-            predictor = (current_state if velocity is None
-                         else current_state + (target - current_load) * velocity)
+        predictor = _predictor(problem, norm, current_state, current_load, target, velocity,
+                               previous_state, previous_load)
         try:
             solved = newton(problem, predictor, target, **options)
         except ConvergenceError as error:
@@ -149,6 +177,7 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
         step += 1
         previous_state, previous_load = current_state, current_load
         current_state, current_load = solved.state, float(target)
+        velocity = solved.load_velocity
         if solved.iterations <= quick_iterations and this_step >= step_size:
             step_size = min(step_size * growth_factor, max_step)
         # next_step: the step this loop takes next (a restart from this point uses it)

@@ -32,7 +32,8 @@ Failure
 -------
 :class:`ConvergenceError` is raised on a non-finite residual, on divergence (the residual exceeds
 ``divergence_factor * reference_norm``, or grows for ``max_growth`` consecutive iterations), on
-the iteration limit, and when the tangent cannot be factorized (the underlying
+the iteration limit, on a cycle (a residual norm met before: :func:`repeats`), and when the
+tangent cannot be factorized (the underlying
 :class:`LinearSolverError` is chained) — so continuation can simply cut its step back.
 """
 
@@ -59,6 +60,11 @@ class NewtonResult:
     factorization was needed).  It is the tangent at the last iterate but one (within one
     Newton update of ``state``), which is where a stability watch wants it: a count that
     changes between two steps brackets a critical point whichever the exact state.
+
+    ``load_velocity``: with ``newton(..., load_velocity=True)``, d state / d s = -K^{-1} dR/ds
+    at the solution, solved with the last factorization Newton made (one solve, no new
+    factorization): the tangent predictor of the next continuation step.  ``None`` when no
+    factorization was made (the guess was already converged) or it was not asked for.
     """
 
     state: np.ndarray
@@ -66,6 +72,7 @@ class NewtonResult:
     residual_norms: list[float] = field(default_factory=list)
     converged: bool = True
     inertia: tuple[int, int, int] | None = None
+    load_velocity: np.ndarray | None = None
 
 
 def problem_norm(problem) -> Callable[[np.ndarray], float]:
@@ -94,6 +101,17 @@ def cycling(norms: list[float], new_norm: float) -> bool:
     return len(norms) >= 2 and new_norm >= norms[-1] and new_norm > 0.5 * norms[-2]
 
 
+def repeats(norms: list[float], new_norm: float, relative: float = 1e-5) -> bool:
+    """Has Newton come back to an earlier iterate?  The new residual norm equals one met two
+    or more iterations ago to ``relative``: full steps then retrace the same states.  Measured
+    on the tetrahedral valve's first contact step: from the 8th of 25 iterations a period-5
+    cycle whose norms repeat to 3e-4, 4e-6, 7e-8 (a limit cycle closing in), so the solve can
+    only fail, and failing at the 14th lets the caller cut its step 11 iterations earlier.
+    Equal norms to 1e-5 of distinct states are not met in practice."""
+    return new_norm > 0 and any(abs(new_norm - old) <= relative * new_norm
+                                for old in norms[:-1])
+
+
 def backtrack(residual_of, norm, state: np.ndarray, increment: np.ndarray, old_norm: float,
               full: tuple, halvings: int = 6) -> tuple:
     """The first of the steps 1/2, 1/4, ... of ``increment`` that lowers the residual norm
@@ -113,7 +131,7 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
            atol: float = 1e-12, max_iterations: int = 25, divergence_factor: float = 1e6,
            max_growth: int = 4, reference: float | None = None,
            raise_on_failure: bool = True, reuse_tangent: bool = False,
-           reuse_contraction: float = 0.1) -> NewtonResult:
+           reuse_contraction: float = 0.1, load_velocity: bool = False) -> NewtonResult:
     """Solve ``R(state, load_parameter) = 0`` for ``state`` by full Newton (tangent every step).
 
     Parameters
@@ -129,6 +147,7 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
     raise_on_failure: if False, return ``NewtonResult(converged=False)`` instead of raising.
     reuse_tangent, reuse_contraction: keep the factorization while the residual contracts by
         at least ``reuse_contraction`` per iteration (module docstring).
+    load_velocity: also return d state / d s at the solution (:class:`NewtonResult`).
 
     Returns :class:`NewtonResult`; raises :class:`ConvergenceError` on failure.
     """
@@ -153,13 +172,23 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
     def counts():
         return getattr(solve, "ldlt_inertia", None)
 
+    def converged(iterations: int) -> NewtonResult:
+        velocity = None
+        if load_velocity and solve is not None:
+            try:
+                velocity = solve(-np.asarray(problem.load_derivative(state, load_parameter),
+                                             dtype=float))
+            except LinearSolverError:
+                velocity = None
+        return NewtonResult(state, iterations, residual_norms, converged=True,
+                            inertia=counts(), load_velocity=velocity)
+
     if not np.isfinite(residual_norms[0]):
         return fail("non-finite initial residual")
     growth = 0
     for iteration in range(1, max_iterations + 1):
         if residual_norms[-1] <= tolerance:
-            return NewtonResult(state, iteration - 1, residual_norms, converged=True,
-                                inertia=counts())
+            return converged(iteration - 1)
         contracting = (len(residual_norms) >= 2
                        and residual_norms[-1] <= reuse_contraction * residual_norms[-2])
         try:
@@ -177,15 +206,18 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
                 lambda x: np.asarray(problem.residual(x, load_parameter), dtype=float), norm,
                 state, increment, residual_norms[-1], (trial, residual, trial_norm))
         state = trial
+        repeated = repeats(residual_norms, trial_norm)
         residual_norms.append(trial_norm)
         if not np.isfinite(residual_norms[-1]) or not np.all(np.isfinite(state)):
             return fail("non-finite residual")
+        if repeated:
+            return fail("the residual norms repeat (a cycle: a penalty contact's active set"
+                        " toggling between the same states)")
         if residual_norms[-1] > divergence_factor * max(reference, residual_norms[0]):
             return fail("residual diverged")
         growth = growth + 1 if residual_norms[-1] > residual_norms[-2] else 0
         if growth >= max_growth:
             return fail(f"residual grew {growth} consecutive iterations")
     if residual_norms[-1] <= tolerance:
-        return NewtonResult(state, max_iterations, residual_norms, converged=True,
-                            inertia=counts())
+        return converged(max_iterations)
     return fail(f"no convergence in {max_iterations} iterations")

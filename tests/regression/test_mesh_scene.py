@@ -261,7 +261,9 @@ def test_prescribed_displacement_reaction_is_uniaxial_tension(tmp_path, kind):
     stretch = 1.1
     spec = uniaxial_block(BoundarySpec("right", "displacement",
                                        values=((stretch - 1) * 1e-3, None, None)), kind=kind)
-    _, result = run(spec, settings(["temperature.steps=2"]), tmp_path)
+    # Newton to 1e-12 (the default 1e-9 leaves a stress error of that order, here 7e-9): the
+    # 1e-9 below then tests the discretisation, which is exact for a homogeneous stretch
+    _, result = run(spec, settings(["temperature.steps=2", "analysis.rtol=1e-12"]), tmp_path)
     q = result.quantities
     mu, area = LCE_E / 3, 0.5e-3 * 0.8e-3
     assert q["reaction_right_x"] == pytest.approx(mu * (stretch - stretch**-2) * area,

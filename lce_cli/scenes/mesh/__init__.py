@@ -736,24 +736,43 @@ class Track:
         self.values, self.s = values, s
 
 
-def _refine_contact(problem, walls, point_a, point_b, load, options, iterations: int = 8
-                    ) -> float:
+def _refine_contact(problem, walls, point_a, point_b, load, options, tolerance: float,
+                    iterations: int = 8) -> float:
     """The temperature where the wall-free path's clearance reaches zero (Illinois between a
-    point before and a point after first contact; each evaluation a Newton solve)."""
+    point before and a point after first contact; each evaluation a Newton solve), to
+    ``tolerance`` (K) in temperature: the bracket's width or the last correction.
+
+    Why the tolerance: each solve lies where the wall-free beam snaps through its soft mode,
+    8-25 Newton iterations on the tetrahedral valve, and a clearance converged to 1e-9 took
+    eight of them (three minutes at 105k unknowns) for a temperature already known to 0.003
+    K after two.  A solve that fails (or needs more than 10 iterations: a regular solve here
+    takes 3-9) ends the search at the best estimate so far."""
+    from lce_cli.solver.errors import ConvergenceError
     from lce_cli.solver.newton import newton
+
+    options = {**options, "max_iterations": min(10, options.get("max_iterations", 10))}
 
     def clearance(state, s):
         full = problem.full_state(state, s)
         return min(float(w.gap(full[: problem.assembler.n_u], s).min()) for w in walls)
 
     (s_a, x_a), (s_b, x_b) = point_a, point_b
-    c_a, c_b = clearance(x_a, s_a), clearance(newton(problem, x_b, s_b, **options).state, s_b)
+    try:
+        x_b = newton(problem, x_b, s_b, **options).state
+    except ConvergenceError:
+        return load.temperature_at(s_b)
+    c_a, c_b = clearance(x_a, s_a), clearance(x_b, s_b)
     if not c_a > 0 > c_b:
         return load.temperature_at(s_b)
+    s_new = s_b - c_b * (s_b - s_a) / (c_b - c_a)
     for _ in range(iterations):
-        s_new = s_b - c_b * (s_b - s_a) / (c_b - c_a)
+        if abs(load.temperature_at(s_b) - load.temperature_at(s_a)) < tolerance:
+            break
         guess = x_a + (s_new - s_a) / (s_b - s_a) * (x_b - x_a)
-        x_new = newton(problem, guess, s_new, **options).state
+        try:
+            x_new = newton(problem, guess, s_new, **options).state
+        except ConvergenceError:
+            break
         c_new = clearance(x_new, s_new)
         if abs(c_new) < 1e-9 * max(abs(c_a), abs(c_b)):
             return load.temperature_at(s_new)
@@ -762,6 +781,9 @@ def _refine_contact(problem, walls, point_a, point_b, load, options, iterations:
             c_b *= 0.5
         else:
             s_b, x_b, c_b = s_new, x_new, c_new
+        previous, s_new = s_new, s_b - c_b * (s_b - s_a) / (c_b - c_a)
+        if abs(load.temperature_at(s_new) - load.temperature_at(previous)) < tolerance:
+            return load.temperature_at(s_new)
     return load.temperature_at(s_b - c_b * (s_b - s_a) / (c_b - c_a))
 
 
@@ -835,7 +857,8 @@ def buckled_path(case, post: PostBuckling, recorder, scene: Scene, events: Event
         if (free is not None and values["contact_force"] > 0
                 and not math.isfinite(track.data["T_first_contact"])):
             track.data["T_first_contact"] = (
-                _refine_contact(free, walls, last["point"], (s, state), load, options)
+                _refine_contact(free, walls, last["point"], (s, state), load, options,
+                                0.25 * case.analysis.critical_tolerance)
                 if last["point"] is not None else T)
         track.update(values, s, events, T)
         last["point"] = (s, state.copy()) if values["contact_force"] == 0 else None
@@ -880,7 +903,8 @@ def heating_path(case, scene: Scene, recorder, events: Events) -> dict:
         if (free is not None and values["contact_force"] > 0
                 and not math.isfinite(track.data["T_first_contact"])):
             track.data["T_first_contact"] = (
-                _refine_contact(free, walls, last["point"], (s, state), load, options)
+                _refine_contact(free, walls, last["point"], (s, state), load, options,
+                                0.25 * case.analysis.critical_tolerance)
                 if last["point"] is not None else T)
         last["point"] = (s, state.copy()) if values["contact_force"] == 0 else None
         track.update(values, s, events, T)
