@@ -344,6 +344,19 @@ def _resume_command(source: str | None, out: Path, overrides: Any) -> str:
     return " ".join([*parts, "--resume"])
 
 
+def peak_memory_bytes() -> int | None:
+    """This process's peak resident memory so far (bytes; None where the platform does not
+    say): what a user must have free for the run, factorizations included."""
+    try:
+        import resource
+    except ImportError:  # Windows
+        return None
+    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    import sys
+
+    return int(peak if sys.platform == "darwin" else peak * 1024)  # macOS: bytes; Linux: KiB
+
+
 def run_case(case: Any, out: str | Path | None = None, overrides=None,
              quiet: bool = True, on_warning=None, *, resume: bool = False) -> dict[str, Any]:
     """Run one case end to end and return the summary (also written to OUT/summary.json).
@@ -466,7 +479,8 @@ def _run_scene(case: Any, out: Path, source: str | None, overrides: Any, quiet: 
     assembly = sum(p.timing["assembly"] for p in scene.info.get("problems", [problem]))
     timing = {"total": total, "assembly": assembly,
               "solve": (solve_seconds - solve_start) if solve_seconds is not None
-              else total - assembly, **_solver_counts(counts_start)}
+              else total - assembly, **_solver_counts(counts_start),
+              "peak_memory_bytes": peak_memory_bytes()}
     common = dict(**base, timing=timing)
     provenance["warnings"] = messages
     partial = dict(quantities=dict(recorder.quantities), units=dict(recorder.units),

@@ -125,6 +125,12 @@ def run_command(case_path: str, out: str | None, overrides: tuple[str, ...], qui
         click.echo("\n".join(lines))
     for note in (summary or {}).get("notes") or []:
         click.echo(f"note: {note}")
+    timing = (summary or {}).get("timing") or {}
+    if timing.get("total") is not None:
+        peak = timing.get("peak_memory_bytes")
+        click.echo(f"time {timing['total']:.1f} s (assembly {timing.get('assembly', 0):.1f} s,"
+                   f" linear solves {timing.get('solve', 0):.1f} s)"
+                   + (f", peak memory {peak / 2**30:.2f} GiB" if peak else ""))
     click.echo(f"results in {out_dir}")
     if (summary or {}).get("status") == "warning":
         # the run finished but one of its own checks failed: say which, one line each

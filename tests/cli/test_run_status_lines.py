@@ -26,3 +26,19 @@ def test_no_instability_is_a_note_not_a_warning(tmp_path):
     assert result.exit_code == 0
     assert "note: no instability up to T_final = 60.00 degC" in result.stdout
     assert "status warning" not in result.stderr
+
+
+def test_the_run_prints_its_time_and_peak_memory(tmp_path):
+    import json
+    import re
+
+    result = CliRunner().invoke(lce, ["run", CASE, "-o", str(tmp_path), *FAST,
+                                      "--set", "temperature.final=60"], catch_exceptions=False)
+    assert result.exit_code == 0
+    timing = json.loads((tmp_path / "summary.json").read_text())["timing"]
+    # at least the interpreter and NumPy; below the machine's memory
+    assert 20e6 < timing["peak_memory_bytes"] < 1e12
+    line = re.search(r"^time ([\d.]+) s \(assembly [\d.]+ s, linear solves [\d.]+ s\), peak "
+                     r"memory ([\d.]+) GiB$", result.stdout, re.MULTILINE)
+    assert line is not None, result.stdout
+    assert float(line.group(2)) == round(timing["peak_memory_bytes"] / 2**30, 2)
