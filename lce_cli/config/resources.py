@@ -21,6 +21,9 @@ from typing import Any
 # the interpreter and libraries: 3D from the bench (10k dofs 0.56 GB, 49k 2.5 GB, 197k 6.9 GB
 # PARDISO / 12.5 GB SuperLU: 35-64 kB per dof, the upper end taken); 2D fill is ~10x smaller.
 BYTES_PER_DOF = {3: 64e3, 2: 6e3}
+# quadratic tetrahedra with bubbles couple more unknowns per row: the 105k-unknown valve of
+# cases/mesh_microvalve_tet.yaml peaked at 12.5 GB over its whole run (118 kB per unknown)
+BYTES_PER_DOF_BY_ELEMENT = {"tetra": 120e3}
 BASE_BYTES = 300e6
 # One factorization of 197k 3D unknowns takes ~25 s (PARDISO, 2 cores); ~n^1.5 fits 8k-197k.
 FACTOR_SECONDS_3D = (197_223, 24.6)
@@ -88,9 +91,9 @@ UNKNOWNS_PER_ELEMENT = {"tetra": 3 * 4.67 + 4, "hexahedron": 3 * 8 + 4,
                         "triangle": 2 * 3 + 3, "quad": 2 * 4 + 3}
 
 
-def _mesh_file_size(case: Any) -> tuple[int, int, int] | None:
-    """(dimension, elements, unknowns) of scene mesh's refined mesh; None for a .geo (its
-    size is known once meshed)."""
+def _mesh_file_size(case: Any) -> tuple[int, int, int, str] | None:
+    """(dimension, elements, unknowns, cell type) of scene mesh's refined mesh; None for a
+    .geo (its size is known once meshed)."""
     from lce_cli.mesh_input import describe_mesh
 
     mesh = describe_mesh(case.geometry.mesh_path)  # cached: the case check read it already
@@ -99,20 +102,23 @@ def _mesh_file_size(case: Any) -> tuple[int, int, int] | None:
     children = float(2 ** mesh.dimension) ** (case.mesh.refinement - 1)
     elements = min(mesh.elements * children, 1e30)
     unknowns = elements * UNKNOWNS_PER_ELEMENT[mesh.element_type]
-    return mesh.dimension, int(elements), int(unknowns)
+    return mesh.dimension, int(elements), int(unknowns), mesh.element_type
 
 
 def estimate(case: Any) -> Estimate:
     """Unknowns, peak memory and factorization time of the case's largest problem."""
+    element_type = None
     if case.scene == "mesh":
         found = _mesh_file_size(case)
-        dimension, elements, unknowns = found if found is not None else (3, 1, 1)
+        dimension, elements, unknowns, element_type = (found if found is not None
+                                                       else (3, 1, 1, None))
     else:
         counts, pressures = element_counts(case)
         elements, unknowns = _q2_unknowns(counts, pressures)
         dimension = len(counts)
     size = float(min(unknowns, 10**30))  # beyond any machine; keeps the float math finite
-    memory = BASE_BYTES + BYTES_PER_DOF[dimension] * size
+    memory = BASE_BYTES + BYTES_PER_DOF_BY_ELEMENT.get(element_type,
+                                                      BYTES_PER_DOF[dimension]) * size
     n_ref, t_ref = FACTOR_SECONDS_3D
     per_factorization = t_ref * (size / n_ref) ** 1.5
     if dimension == 2:  # 2D separators are lines: ~n^1.5 work with a far smaller constant
