@@ -30,6 +30,11 @@ FACTOR_SECONDS_3D = (197_223, 24.6)
 FACTORIZATIONS_PER_STEP = 6  # Newton, critical points and stability; the default valve: ~5
 WARN_SECONDS = 300.0  # "a few minutes of work"
 MEMORY_LIMIT_ENV = "LCE_MEMORY_LIMIT"  # bytes; overrides the machine's (for clusters, tests)
+# scene mesh at mesh.refinement 1: T_critical_error_estimate solves the uniformly refined
+# mesh (2^dim times the elements) while it has at most this many unknowns; its critical
+# search took ~30 factorizations on the 105k tetrahedral valve (7 path solves, 8 eigen-solves)
+ERROR_ESTIMATE_MAX_UNKNOWNS = 150_000
+ERROR_ESTIMATE_FACTORIZATIONS = 30
 
 
 @dataclass(frozen=True)
@@ -41,6 +46,7 @@ class Estimate:
     unknowns: int
     memory_bytes: float
     seconds: float
+    companion_unknowns: int = 0  # the refined mesh of the error estimate (0: none solved)
 
 
 def _q2_unknowns(counts: list[int], pressures_per_element: int) -> tuple[int, int]:
@@ -116,15 +122,27 @@ def estimate(case: Any) -> Estimate:
         counts, pressures = element_counts(case)
         elements, unknowns = _q2_unknowns(counts, pressures)
         dimension = len(counts)
+    bytes_per_dof = BYTES_PER_DOF_BY_ELEMENT.get(element_type, BYTES_PER_DOF[dimension])
+
+    def factorization_seconds(unknowns_: float) -> float:
+        n_ref, t_ref = FACTOR_SECONDS_3D
+        seconds_ = t_ref * (unknowns_ / n_ref) ** 1.5
+        # 2D separators are lines: ~n^1.5 work with a far smaller constant
+        return seconds_ / 30.0 if dimension == 2 else seconds_
+
     size = float(min(unknowns, 10**30))  # beyond any machine; keeps the float math finite
-    memory = BASE_BYTES + BYTES_PER_DOF_BY_ELEMENT.get(element_type,
-                                                      BYTES_PER_DOF[dimension]) * size
-    n_ref, t_ref = FACTOR_SECONDS_3D
-    per_factorization = t_ref * (size / n_ref) ** 1.5
-    if dimension == 2:  # 2D separators are lines: ~n^1.5 work with a far smaller constant
-        per_factorization /= 30.0
-    seconds = per_factorization * FACTORIZATIONS_PER_STEP * case.temperature.steps
-    return Estimate(dimension, elements, unknowns, memory, seconds)
+    memory = BASE_BYTES + bytes_per_dof * size
+    seconds = factorization_seconds(size) * FACTORIZATIONS_PER_STEP * case.temperature.steps
+    companion = 0
+    if case.scene == "mesh" and case.mesh.refinement == 1 and found is not None:
+        refined = size * 2**dimension
+        if refined <= ERROR_ESTIMATE_MAX_UNKNOWNS:
+            companion = int(refined)
+            # its critical search alone: 6.24 GB peak at 105k tetrahedral unknowns (59 kB
+            # each; the whole run's 120 kB includes the path's factorizations with the walls)
+            memory = max(memory, BASE_BYTES + BYTES_PER_DOF[dimension] * refined)
+            seconds += factorization_seconds(refined) * ERROR_ESTIMATE_FACTORIZATIONS
+    return Estimate(dimension, elements, unknowns, memory, seconds, companion)
 
 
 def memory_limit() -> float | None:
@@ -180,6 +198,11 @@ def check_resources(case: Any) -> list[str]:
             f"factorize, more than the {_gib(limit)} this machine has; lower mesh.refinement",
             key=key)
     if found.seconds > WARN_SECONDS:
+        if found.companion_unknowns:
+            return [f"{key}: {case.mesh.refinement} gives an estimated {found.unknowns:.3g} "
+                    f"unknowns, and T_critical_error_estimate solves the refined mesh "
+                    f"(~{found.companion_unknowns:.3g} unknowns, {_gib(found.memory_bytes)}):"
+                    f" roughly {_duration(found.seconds)} of work"]
         return [f"{key}: {case.mesh.refinement} gives an estimated {found.unknowns:.3g} "
                 f"unknowns and {_gib(found.memory_bytes)}: roughly {_duration(found.seconds)} "
                 "of work"]

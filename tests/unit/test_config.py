@@ -679,3 +679,18 @@ def test_final_above_T_NI_warns_that_the_path_ends_at_T_NI():
     assert any("temperature.final" in w and "ends at 80.5" in w for w in case.warnings)
     assert not any("temperature.final" in w
                    for w in load_case("cases/microvalve.yaml").warnings)
+
+
+def test_mesh_refinement_1_counts_the_refined_mesh_of_its_error_estimate(monkeypatch):
+    """At mesh.refinement 1 the run also solves the uniformly refined mesh (its critical
+    point, for T_critical_error_estimate): the estimate and the warning must count it."""
+    from lce_cli.config import resources
+
+    monkeypatch.setenv(resources.MEMORY_LIMIT_ENV, str(1e15))
+    case = load_case("cases/mesh_microvalve_tet.yaml", ["mesh.refinement=1"])
+    found = resources.estimate(case)
+    assert found.companion_unknowns == int(found.unknowns * 2**3)
+    assert found.companion_unknowns <= resources.ERROR_ESTIMATE_MAX_UNKNOWNS
+    assert any("T_critical_error_estimate solves the refined mesh" in w for w in case.warnings)
+    # refinement 2 estimates from the file at refinement 1: nothing larger than the run mesh
+    assert resources.estimate(load_case("cases/mesh_microvalve_tet.yaml")).companion_unknowns == 0

@@ -85,6 +85,10 @@ from lce_cli.analysis.symmetry import (
     antisymmetric_planes,
     director_keeps,
 )
+
+# the error estimate's refined model is solved when it has at most this many unknowns (its
+# critical search at 105k unknowns takes 6 minutes on 2 cores); lce check's estimate uses it
+from lce_cli.config.resources import ERROR_ESTIMATE_MAX_UNKNOWNS
 from lce_cli.model import FEProblem, cauchy_at_points
 from lce_cli.scenes.base import (
     Scene,
@@ -101,9 +105,6 @@ from lce_cli.scenes.mesh.spec import MeshRegions, MeshSceneSpec, spec_from_case,
 
 __all__ = ["analyse", "build", "build_scene", "spec_from_case"]
 
-# the error estimate's refined model is solved when it has at most this many unknowns (a
-# critical point in one class at ~150k unknowns takes minutes on 2 cores)
-ERROR_ESTIMATE_MAX_UNKNOWNS = 150_000
 # the convergence order assumed by the two-mesh estimate (Q2 displacements, smooth fields)
 ERROR_ESTIMATE_ORDER = 2.0
 # wall penetration at the penalty points over the contact facets' size above which the run
