@@ -344,6 +344,9 @@ def _resume_command(source: str | None, out: Path, overrides: Any) -> str:
     return " ".join([*parts, "--resume"])
 
 
+FINISHED_STATUSES = ("ok", "warning")  # summary.json statuses of a run that reached its end
+
+
 def peak_memory_bytes() -> int | None:
     """This process's peak resident memory so far (bytes; None where the platform does not
     say): what a user must have free for the run, factorizations included."""
@@ -374,7 +377,7 @@ def run_case(case: Any, out: str | Path | None = None, overrides=None,
     The run owns OUT: it holds ``OUT/.lce.lock`` while it writes and first removes what an
     earlier run wrote there (``lce_cli.results.folder``). ``resume=True`` instead reopens
     OUT/results.h5 and lets the scene continue from its checkpoints
-    (``Recorder.resume_point``); a finished run (``status: ok``) is returned as it is.
+    (``Recorder.resume_point``); a finished run (``status`` ok or warning) is returned as it is.
     """
     from lce_cli.config import Case, load_case
     from lce_cli.results import folder
@@ -401,8 +404,11 @@ def _run_in_folder(case: Any, out: Path, source: str | None, overrides: Any, qui
             previous = read_summary(out)
         except (OSError, ValueError):
             previous = None
-        if isinstance(previous, dict) and previous.get("status") == "ok":
-            return previous  # finished: nothing to resume
+        # finished (its own checks passed or said warning): nothing to resume.  A finished
+        # "warning" run resumed from its last checkpoint used to overwrite its summary with a
+        # path that never left that checkpoint (T_final = T_reference on the tet valve)
+        if isinstance(previous, dict) and previous.get("status") in FINISHED_STATUSES:
+            return previous
     if not resume:
         folder.clear_earlier_run(out)
     users_files = folder.folder_files(out) - {p.name for p in folder.earlier_run_files(out)}

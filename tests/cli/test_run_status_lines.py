@@ -42,3 +42,17 @@ def test_the_run_prints_its_time_and_peak_memory(tmp_path):
                      r"memory ([\d.]+) GiB$", result.stdout, re.MULTILINE)
     assert line is not None, result.stdout
     assert float(line.group(2)) == round(timing["peak_memory_bytes"] / 2**30, 2)
+
+
+def test_resuming_a_finished_warning_run_leaves_it_as_it_is(tmp_path):
+    """--resume on a run that reached its end with status warning (a failed check) is
+    nothing to resume: its summary and results stay those of the finished run."""
+    args = ["run", CASE, "-o", str(tmp_path), *FAST, "--set", "contact.penalty=1"]
+    first = CliRunner().invoke(lce, args, catch_exceptions=False)
+    assert first.exit_code == 0 and "status warning" in first.stderr
+    summary = (tmp_path / "summary.json").read_bytes()
+    results = (tmp_path / "results.h5").read_bytes()
+    again = CliRunner().invoke(lce, [*args, "--resume"], catch_exceptions=False)
+    assert again.exit_code == 0
+    assert (tmp_path / "summary.json").read_bytes() == summary
+    assert (tmp_path / "results.h5").read_bytes() == results
