@@ -113,7 +113,7 @@ def _mesh_file_size(case: Any) -> tuple[int, int, int, str] | None:
 
 def estimate(case: Any) -> Estimate:
     """Unknowns, peak memory and factorization time of the case's largest problem."""
-    element_type = None
+    element_type, found = None, None
     if case.scene == "mesh":
         found = _mesh_file_size(case)
         dimension, elements, unknowns, element_type = (found if found is not None

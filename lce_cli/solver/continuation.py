@@ -83,10 +83,10 @@ def _euler_direction(problem, state: np.ndarray, load_parameter: float) -> np.nd
 
 def _predictor(problem, norm, state: np.ndarray, load: float, target: float,
                velocity: np.ndarray | None, previous_state: np.ndarray | None,
-               previous_load: float | None) -> np.ndarray:
+               previous_load: float | None) -> tuple[np.ndarray, np.ndarray | None]:
     """The guess of the next step at ``target``: the tangent or the secant extrapolation,
     whichever leaves the smaller residual (see :func:`load_control`); ``state`` itself if
-    neither is available."""
+    neither is available.  Returns (guess, its residual if it was assembled, else None)."""
     candidates = []
     if velocity is not None and np.all(np.isfinite(velocity)):
         candidates.append(state + (target - load) * velocity)
@@ -94,13 +94,14 @@ def _predictor(problem, norm, state: np.ndarray, load: float, target: float,
         ratio = (target - load) / (load - previous_load)
         candidates.append(state + ratio * (state - previous_state))
     if not candidates:
-        return state
+        return state, None
     if len(candidates) == 1:
-        return candidates[0]
-    sizes = [norm(np.asarray(problem.residual(guess, target), dtype=float))
-             for guess in candidates]
-    sizes = [size if np.isfinite(size) else math.inf for size in sizes]
-    return candidates[int(np.argmin(sizes))]
+        return candidates[0], None
+    residuals = [np.asarray(problem.residual(guess, target), dtype=float)
+                 for guess in candidates]
+    sizes = [norm(residual) for residual in residuals]
+    best = int(np.argmin([size if np.isfinite(size) else math.inf for size in sizes]))
+    return candidates[best], residuals[best]
 
 
 def load_control(problem, state: np.ndarray, load_start: float, load_end: float, *,
@@ -159,10 +160,10 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
         target = load_end if this_step == remaining else current_load + direction * this_step
         if velocity is None and previous_state is None:
             velocity = _euler_direction(problem, current_state, current_load)
-        predictor = _predictor(problem, norm, current_state, current_load, target, velocity,
-                               previous_state, previous_load)
+        predictor, residual = _predictor(problem, norm, current_state, current_load, target,
+                                         velocity, previous_state, previous_load)
         try:
-            solved = newton(problem, predictor, target, **options)
+            solved = newton(problem, predictor, target, residual=residual, **options)
         except ConvergenceError as error:
             result.step_backs += 1
             step_size = this_step * 0.5

@@ -131,7 +131,8 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
            atol: float = 1e-12, max_iterations: int = 25, divergence_factor: float = 1e6,
            max_growth: int = 4, reference: float | None = None,
            raise_on_failure: bool = True, reuse_tangent: bool = False,
-           reuse_contraction: float = 0.1, load_velocity: bool = False) -> NewtonResult:
+           reuse_contraction: float = 0.1, load_velocity: bool = False,
+           residual: np.ndarray | None = None) -> NewtonResult:
     """Solve ``R(state, load_parameter) = 0`` for ``state`` by full Newton (tangent every step).
 
     Parameters
@@ -148,12 +149,16 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
     reuse_tangent, reuse_contraction: keep the factorization while the residual contracts by
         at least ``reuse_contraction`` per iteration (module docstring).
     load_velocity: also return d state / d s at the solution (:class:`NewtonResult`).
+    residual: R(state, load_parameter) if the caller has it already (a predictor chosen by
+        its residual), so it is not assembled twice.
 
     Returns :class:`NewtonResult`; raises :class:`ConvergenceError` on failure.
     """
     norm = problem_norm(problem)
     state = np.array(state, dtype=float, copy=True)
-    residual = np.asarray(problem.residual(state, load_parameter), dtype=float)
+    if residual is None:
+        residual = problem.residual(state, load_parameter)
+    residual = np.asarray(residual, dtype=float)
     residual_norms = [norm(residual)]
     if reference is None:
         reference = reference_norm(problem, state, load_parameter, residual)

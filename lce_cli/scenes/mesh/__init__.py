@@ -784,8 +784,8 @@ def _refine_contact(problem, walls, point_a, point_b, load, options, tolerance: 
             s_b, x_b, c_b = s_new, x_new, c_new
         previous, s_new = s_new, s_b - c_b * (s_b - s_a) / (c_b - c_a)
         if abs(load.temperature_at(s_new) - load.temperature_at(previous)) < tolerance:
-            return load.temperature_at(s_new)
-    return load.temperature_at(s_b - c_b * (s_b - s_a) / (c_b - c_a))
+            break
+    return load.temperature_at(s_new)  # the secant of the last bracket
 
 
 class GuardedClassWatch(ClassWatch):
