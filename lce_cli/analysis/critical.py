@@ -149,7 +149,9 @@ class PathStability:
     s)`` / ``view.stability_mass()`` give class ``label``'s pencil at a path state (e.g. a
     :class:`SubspacePath`; a view without them is its own tangent and
     mass, as the fundamental class, ``path`` itself).
-    ``solve(state, s_from, s_to)`` advances the path (load control with cut-back).
+    ``solve(state, s_from, s_to)`` advances the path (load control with cut-back);
+    ``lowest(tangent, mass, shift, start)`` the lowest eigenpair above ``shift``, ARPACK
+    started from ``start`` (None: no guess).
     """
 
     def __init__(self, path, views: dict[str, Any], solve: Callable, newton: Callable,
@@ -160,6 +162,7 @@ class PathStability:
         self.solves = 0
         self.eigensolves = 0
         self.shift: dict[str, float | None] = {label: None for label in views}
+        self._modes: dict[str, np.ndarray] = {}  # the last mode per class (eigen's start)
         # report(what, s): called before each path solve and eigen-solve, so a long search
         # (minutes on a 100k-unknown mesh) can show where it is; None: silent
         self.report: Callable[[str, float], None] | None = None
@@ -180,11 +183,15 @@ class PathStability:
         return self._newton(guess, s)
 
     def eigen(self, label: str, state, s: float) -> tuple[float, np.ndarray]:
+        """The class's lowest eigenpair at (state, s), its Krylov space started from the
+        class's last mode (a search's points lie close together: the mode barely moves)."""
         self.eigensolves += 1
         self._announce(f"eigen-solve ({label})", s)
         view = self.views[label]
-        return self._lowest(stability_tangent(view, state, s), stability_mass(view),
-                            self.shift[label])
+        value, mode = self._lowest(stability_tangent(view, state, s), stability_mass(view),
+                                   self.shift[label], self._modes.get(label))
+        self._modes[label] = mode
+        return value, mode
 
     def predict(self, label: str, state, s: float) -> float:
         self.eigensolves += 1
@@ -579,14 +586,15 @@ def class_stage(path, class_problems: dict[str, Any], solvers, keep_path: bool =
     symmetric class (``path``, labelled 'fundamental'), every other class a view of its own
     problem at the path's state (``tangent_at_full``).  ``solvers``: a
     :class:`~lce_cli.analysis.path.PathSolvers`."""
-    from lce_cli.solver.stability import linear_buckling, lowest_eigenpairs
+    from lce_cli.solver.stability import WARM_KRYLOV, linear_buckling, lowest_eigenpairs
 
     views: dict[str, Any] = {"fundamental": path} if keep_path else {}
     for label, problem in class_problems.items():
         views[label] = ClassView(path, problem)
 
-    def lowest(tangent, mass, shift):
-        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift)
+    def lowest(tangent, mass, shift, start=None):
+        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start,
+                                            krylov=None if start is None else WARM_KRYLOV)
         return float(values[0]), vectors[:, 0]
 
     return PathStability(path, views, lambda x, a, b: solvers.advance(path, x, a, b),

@@ -159,8 +159,18 @@ class InertiaWatch:
         self.bracket = None
         self._previous = None
 
-    def __call__(self, s: float, state: np.ndarray) -> int | None:
-        counts = self._inertia(self._tangent_of(state, s))
+    def __call__(self, s: float, state: np.ndarray, newton_inertia: tuple | None = None,
+                 lag: int | None = None) -> int | None:
+        """Count at (s, state).  ``newton_inertia``/``lag``: the counts of the LDL^T Newton
+        made for this state and how many updates before it (:class:`NewtonResult`): taken as
+        they are at lag 1 (saves a tangent and a factorization per step: 3.6 s on a
+        105k-unknown model); with perturbed pivots, which are intrinsic to a matrix family
+        (the quadratic tetrahedra's ~1e-4 of the pivots at every state), the count here would
+        be untrusted as well and is not computed."""
+        if newton_inertia is not None and (newton_inertia[2] > 0 or lag == 1):
+            counts = newton_inertia
+        else:
+            counts = self._inertia(self._tangent_of(state, s))
         if counts is None or counts[2] > 0:  # no LDL^T, or perturbed pivots: count untrusted
             self.counts.append((s, None))
             return None
@@ -298,13 +308,15 @@ class ClassWatch:
     checkpoint can hold (:meth:`state`, :meth:`restore`).
     """
 
+    OWN = "post-buckling model"  # the followed problem's own view
+
     def __init__(self, problem, class_problems: dict[str, object], inertia: Callable,
                  newton: Callable, tolerance: float):
         from lce_cli.analysis.critical import ClassView
         from lce_cli.solver.stability import stability_tangent
 
         self.problem, self._newton, self._tolerance = problem, newton, tolerance
-        self.views = {"post-buckling model": problem}
+        self.views = {self.OWN: problem}
         self.views.update({label: ClassView(problem, other)
                            for label, other in class_problems.items()})
         self.watches = {label: InertiaWatch(
@@ -312,19 +324,29 @@ class ClassWatch:
             for label, view in self.views.items()}
         self.located: dict[str, float] = {}  # class -> load parameter of its crossing
 
-    def __call__(self, s: float, state: np.ndarray) -> float:
-        """Negative directions summed over the classes (NaN without an LDL^T)."""
+    def __call__(self, s: float, state: np.ndarray, info: dict | None = None) -> float:
+        """Negative directions summed over the classes (NaN without an LDL^T).  ``info``: the
+        continuation's record of the step (``inertia``, ``inertia_lag`` of Newton's last
+        LDL^T: the post-buckling model's own count, :meth:`InertiaWatch.__call__`)."""
+        info = info or {}
         counts = []
         for label, watch in self.watches.items():
-            counts.append(watch(s, state))
+            if label == self.OWN:
+                counts.append(watch(s, state, info.get("inertia"), info.get("inertia_lag")))
+            else:
+                counts.append(watch(s, state))
             if watch.bracket is not None and label not in self.located:
-                lowest = lowest_eigenvalue_of(self.problem, self.views[label])
-                found = locate_secondary(watch, self._newton,
-                                         lambda x, t, f=lowest: f(x, t)[0], self._tolerance)
+                found = self._locate(label, watch)
                 self.located[label] = found[0] if found is not None else s
                 watch.bracket = "located"  # the bracket's states are no longer needed
         known = [c for c in counts if c is not None]
         return float(sum(known)) if known else math.nan
+
+    def _locate(self, label: str, watch: InertiaWatch) -> tuple[float, float] | None:
+        """The crossing inside ``watch``'s bracket (:func:`locate_secondary`)."""
+        lowest = lowest_eigenvalue_of(self.problem, self.views[label])
+        return locate_secondary(watch, self._newton, lambda x, t, f=lowest: f(x, t)[0],
+                                self._tolerance)
 
     @property
     def most_unstable(self) -> int | None:

@@ -669,7 +669,7 @@ def contact_path(case, post: PostBuckling, sides, recorder, scene: Scene, free: 
         values = path_values(case, problem, walls, post, full, s)
         if curve is not None:
             values["midspan_deflection_free"] = float(np.interp(T, curve[0], curve[1]))
-        values["unstable_directions"] = watch(s, state)
+        values["unstable_directions"] = watch(s, state, info)
         track["max_amplitude"] = max(track["max_amplitude"], abs(values["buckling_amplitude"]))
         track["peak_von_mises"] = max(track["peak_von_mises"], values["max_von_mises"])
         track["min_axial_stress"] = min(track["min_axial_stress"], values["min_axial_stress"])

@@ -183,7 +183,8 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
             step_size = min(step_size * growth_factor, max_step)
         # next_step: the step this loop takes next (a restart from this point uses it)
         _record(result, step, current_load, current_state, solved.iterations, this_step,
-                keep_states, callback, {"next_step": step_size})
+                keep_states, callback, {"next_step": step_size, "inertia": solved.inertia,
+                                        "inertia_lag": solved.inertia_lag})
         if stop is not None and stop(current_load, current_state):
             result.status = "stopped"
             return result

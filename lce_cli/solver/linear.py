@@ -825,39 +825,67 @@ def _symmetric_parts(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray, np.ndarr
     return pattern, scale, upper
 
 
-_REFINED_RESIDUAL = 1e-10  # relative residual a solve with perturbed pivots must reach
+_REFINED_RESIDUAL = 1e-10  # relative residual a solve with perturbed pivots aims at ...
+# ... and the one it accepts where refinement stagnates above that: the attainable accuracy
+# of a nearly singular matrix (condition number times round-off).  Measured on the CCR
+# tetrahedral tangent (105k unknowns) next to the knee of an imperfect path: PARDISO's
+# solution 1.2e-4, refined 6.0e-8, 2.0e-10, then 2.0e-10, 1.9e-10 (stagnant); refusing it
+# made every load step there fail at its first iterate and cut back (100 s for 0.07 K)
+_ATTAINABLE_RESIDUAL = 1e-8
+_REFINEMENT_STEPS = 5
 # below this size a perturbed LDL^T hands over to SuperLU (exact solves, cheap there)
 CHECKED_SOLVE_MIN_SIZE = 10_000
 # above this size a checked solve that fails raises instead of calling SuperLU (memory)
 SUPERLU_FALLBACK_MAX_SIZE = 50_000
 
 
-def _preconditioned_gmres(matrix, rhs: np.ndarray, start: np.ndarray,
-                          preconditioner: Callable[[np.ndarray], np.ndarray],
-                          iterations: int = 20) -> np.ndarray:
-    """GMRES on ``matrix x = rhs`` from ``start``, right-preconditioned by an (approximate)
-    factorization; returns the best iterate (the caller checks its residual)."""
-    import scipy.sparse.linalg as spla
+def refine_solution(apply: Callable[[np.ndarray], np.ndarray],
+                    approximate: Callable[[np.ndarray], np.ndarray], rhs: np.ndarray,
+                    target: float = _REFINED_RESIDUAL, steps: int = _REFINEMENT_STEPS
+                    ) -> tuple[np.ndarray, float]:
+    """Iterative refinement x <- x + P^-1 (b - A x) of ``approximate`` (P^-1, a perturbed
+    factorization) on ``apply`` (x -> A x): (x, ||b - A x|| / ||b||) once the relative
+    residual reaches ``target``, or where it stops falling by half per step (stagnation: the
+    attainable accuracy), or after ``steps`` corrections.
 
-    operator = spla.LinearOperator(matrix.shape, matvec=preconditioner, dtype=float)
-    x, _ = spla.gmres(matrix, rhs, x0=start, M=operator, rtol=0.1 * _REFINED_RESIDUAL,
-                      atol=0.0, restart=iterations, maxiter=1)
-    return x
+    Why plain refinement and not GMRES preconditioned by P: a perturbed pivot is a low-rank
+    error, so ||I - A P^-1|| is small (3e-4 measured) and each step gains that factor; and
+    SciPy's GMRES tests the *preconditioned* residual, which for a nearly singular A is
+    ||P^-1 b|| times larger than the true one: it stopped at a true residual of 5e-8 whatever
+    its iteration count, where two refinement steps reach 2e-10."""
+    size = max(float(np.linalg.norm(rhs)), 1e-300)
+    x = approximate(rhs)
+    residual = rhs - apply(x)
+    relative = float(np.linalg.norm(residual)) / size
+    for _ in range(steps):
+        if relative <= target:
+            break
+        candidate = x + approximate(residual)
+        candidate_residual = rhs - apply(candidate)
+        candidate_relative = float(np.linalg.norm(candidate_residual)) / size
+        if not candidate_relative < relative:
+            break
+        stagnant = candidate_relative > 0.5 * relative
+        x, residual, relative = candidate, candidate_residual, candidate_relative
+        if stagnant:
+            break
+    return x, relative
 
 
 def _checked_solve(csr: sp.csr_matrix, scale: np.ndarray, handle: _Pardiso, slot: int,
                    upper: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
     """Solves of D A D with PARDISO's (perturbed, iteratively refined) LDL^T whose residual is
-    checked; past ``_REFINED_RESIDUAL`` GMRES preconditioned by the factorization corrects it,
-    and if that fails too the solve (and every later one) goes to SuperLU of the
-    equilibrated A (z = D y solves A z = D^-1 b), which raises if A is singular."""
+    checked: :func:`refine_solution` aims at ``_REFINED_RESIDUAL`` and accepts
+    ``_ATTAINABLE_RESIDUAL`` where refinement stagnates; past that the solve (and every later
+    one) goes to SuperLU of the equilibrated A (z = D y solves A z = D^-1 b), which raises
+    if A is singular."""
     scaled_matrix = sp.diags(scale) @ csr @ sp.diags(scale)
     fallback: list[Callable[[np.ndarray], np.ndarray]] = []
 
     def superlu() -> Callable[[np.ndarray], np.ndarray]:
         if csr.shape[0] > SUPERLU_FALLBACK_MAX_SIZE:
             # SuperLU's fill on a 3D tangent of 105k unknowns passed 18 GB: a solve that
-            # neither refinement nor GMRES restores is a failure the caller handles (Newton
+            # refinement does not restore is a failure the caller handles (Newton
             # cuts its step back), not a reason to exhaust the machine
             raise LinearSolverError(
                 f"PARDISO perturbed pivots and its refined solution misses the residual check;"
@@ -881,19 +909,12 @@ def _checked_solve(csr: sp.csr_matrix, scale: np.ndarray, handle: _Pardiso, slot
         if rhs.ndim > 1:
             return np.column_stack([refined(rhs[:, j]) for j in range(rhs.shape[1])])
         if not fallback:
-            x = handle.solve(slot, upper, rhs)
-            size = max(float(np.linalg.norm(rhs)), 1e-300)
-            if np.linalg.norm(scaled_matrix @ x - rhs) <= _REFINED_RESIDUAL * size:
-                return x
-            # a perturbed pivot is a low-rank error of the factorization: GMRES preconditioned
-            # by it removes that error in a few iterations (each one PARDISO solve)
-            x = _preconditioned_gmres(scaled_matrix, rhs, x,
-                                      lambda b: handle.solve(slot, upper, b))
-            residual = np.linalg.norm(scaled_matrix @ x - rhs)
-            if residual <= _REFINED_RESIDUAL * size:
+            x, relative = refine_solution(lambda v: scaled_matrix @ v,
+                                          lambda b: handle.solve(slot, upper, b), rhs)
+            if relative <= _ATTAINABLE_RESIDUAL:
                 return x
             logger.debug("PARDISO's refined solution has residual %.1e: SuperLU takes over",
-                         residual / size)
+                         relative)
             fallback.append(superlu())
         return fallback[0](rhs)
 
@@ -921,7 +942,7 @@ def _factorize_symmetric(csr: sp.csr_matrix, pattern: _Pattern, scale: np.ndarra
         # wavelength moves by 1e-6 under 1e-10-accurate solves).  A large one keeps PARDISO,
         # which refines each solution iteratively (one perturbed pivot on the CCR tetrahedra's
         # tangents: residual 4e-10, where SuperLU took 8x longer and twice the memory); every
-        # solution is checked (then GMRES on the factorization, then SuperLU).
+        # solution is checked (refined on the factorization, then SuperLU).
         if csr.shape[0] >= CHECKED_SOLVE_MIN_SIZE:
             logger.debug("PARDISO LDL^T perturbed %d pivots; solutions checked", counts[2])
             return Factorization(_checked_solve(csr, scale, handle, slot, upper), scale,

@@ -57,9 +57,12 @@ class NewtonResult:
 
     ``inertia``: (positive, negative, perturbed) of the last tangent Newton factorized, read
     off its LDL^T at no cost (``None`` where that factorization is no LDL^T: SuperLU, or no
-    factorization was needed).  It is the tangent at the last iterate but one (within one
-    Newton update of ``state``), which is where a stability watch wants it: a count that
-    changes between two steps brackets a critical point whichever the exact state.
+    factorization was needed).  ``inertia_lag``: how many Newton updates lie between the
+    iterate it was factorized at and ``state`` (1: the last iterate but one, within one
+    update of the solution; more where the factorization was reused).  A stability watch
+    can take the count at lag 1 (a count changing between two steps then brackets a critical
+    point); from an older iterate (the predictor, which may lie on the unstable side of a
+    knee) it cannot.
 
     ``load_velocity``: with ``newton(..., load_velocity=True)``, d state / d s = -K^{-1} dR/ds
     at the solution, solved with the last factorization Newton made (one solve, no new
@@ -73,6 +76,7 @@ class NewtonResult:
     converged: bool = True
     inertia: tuple[int, int, int] | None = None
     load_velocity: np.ndarray | None = None
+    inertia_lag: int | None = None
 
 
 def problem_norm(problem) -> Callable[[np.ndarray], float]:
@@ -164,6 +168,7 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
         reference = reference_norm(problem, state, load_parameter, residual)
     tolerance = max(atol, rtol * reference)
     solve = None
+    factorized_at = [0]  # the iteration whose tangent ``solve`` factorized
 
     def fail(reason: str) -> NewtonResult:
         message = (f"Newton failed at load parameter {load_parameter:.6g}: {reason} "
@@ -185,8 +190,9 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
                                              dtype=float))
             except LinearSolverError:
                 velocity = None
+        lag = iterations - factorized_at[0] + 1 if solve is not None else None
         return NewtonResult(state, iterations, residual_norms, converged=True,
-                            inertia=counts(), load_velocity=velocity)
+                            inertia=counts(), load_velocity=velocity, inertia_lag=lag)
 
     if not np.isfinite(residual_norms[0]):
         return fail("non-finite initial residual")
@@ -199,6 +205,7 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
         try:
             if solve is None or not (reuse_tangent and contracting):
                 solve = linear.factorize(problem.tangent(state, load_parameter))
+                factorized_at[0] = iteration
             increment = solve(-residual)
         except LinearSolverError as error:
             result = fail(f"tangent not factorizable ({error})")

@@ -51,6 +51,9 @@ logger = logging.getLogger(__name__)
 
 # below this size, dense LAPACK is both faster and more robust than ARPACK
 _DENSE_LIMIT = 60
+# ARPACK's Krylov dimension (ncv) for one eigenpair started from a nearby state's mode
+# (:func:`lowest_eigenpairs`, ``krylov``): measured in docs/internals.md
+WARM_KRYLOV = 10
 
 
 def _mass_norm(vector: np.ndarray, mass) -> float:
@@ -102,8 +105,25 @@ def _dense_pencil(stiffness, mass, count: int) -> tuple[np.ndarray, np.ndarray]:
     return values[order], vectors[:, order]
 
 
+def start_vector(size: int, start: np.ndarray | None = None) -> np.ndarray:
+    """ARPACK's starting vector: the uniform vector, or ``start`` (the mode of a nearby state,
+    e.g. the previous point of a path) with a 1 % uniform part, so no eigenvector is
+    missing from the Krylov space even where ``start`` is orthogonal to it (a mode that
+    changed shape)."""
+    uniform = np.ones(size) / math.sqrt(size)
+    if start is None:
+        return uniform
+    start = np.asarray(start, dtype=float).ravel()
+    norm = float(np.linalg.norm(start)) if start.size == size else 0.0
+    if not (np.isfinite(norm) and norm > 0):
+        return uniform
+    vector = start / norm + 1e-2 * uniform
+    return vector / np.linalg.norm(vector)
+
+
 def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = None,
-                      tolerance: float = 1e-10) -> tuple[np.ndarray, np.ndarray]:
+                      tolerance: float = 1e-10, start: np.ndarray | None = None,
+                      krylov: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Smallest eigenvalues mu of ``K v = mu M v`` (M semidefinite, zero on multipliers).
 
     Shift-invert Lanczos (``scipy.sparse.linalg.eigsh`` with ``sigma=shift`` and ``OPinv`` from
@@ -126,6 +146,11 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
     spectrum is nearly degenerate), :func:`_unconverged_fallback` moves the shift and widens
     the Krylov space, then solves densely up to ``_DENSE_FALLBACK_LIMIT`` unknowns, and only
     then raises a :class:`SolverError` (never ARPACK's own exception).
+
+    ``start``: a guess of the lowest mode (:func:`start_vector`); ``krylov``: ARPACK's ``ncv``
+    (default SciPy's, 20 for one pair).  Each Lanczos vector is one solve with the
+    factorization, and ARPACK builds all ``ncv`` before its first convergence test: from the
+    previous path point's mode a short space converges in that first pass.
     """
     stiffness = sp.csr_matrix(stiffness, dtype=float)
     mass = sp.csr_matrix(mass, dtype=float)
@@ -134,6 +159,7 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
         values, vectors = _dense_pencil(stiffness, mass, count)
         return values, _normalize_modes(vectors, mass)
     sigma = _default_shift(stiffness, mass) if shift is None else float(shift)
+    krylov_space = {} if krylov is None else {"ncv": min(size - 1, max(krylov, 2 * count + 1))}
     for _attempt in range(8):
         try:
             solve = linear.factorize(stiffness - sigma * mass)
@@ -146,7 +172,7 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
         try:
             values, vectors = spla.eigsh(stiffness, k=count, M=mass, sigma=sigma, which="LM",
                                          OPinv=operator, tol=tolerance,
-                                         v0=np.ones(size) / math.sqrt(size))
+                                         v0=start_vector(size, start), **krylov_space)
         except spla.ArpackNoConvergence:
             return _unconverged_fallback(stiffness, mass, count, sigma, tolerance)
         order = np.argsort(values)

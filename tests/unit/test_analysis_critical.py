@@ -67,7 +67,7 @@ def _stage(classes):
         return load_control(path, state, s_from, s_to, initial_step=s_to - s_from or 1.0,
                             min_step=1e-6, keep_states=False).final_state
 
-    def lowest(K, M, shift):
+    def lowest(K, M, shift, start=None):
         values, vectors = lowest_eigenpairs(K, M, 1, shift)
         return float(values[0]), vectors[:, 0]
 

@@ -112,7 +112,7 @@ def stage(e: float, fail_above: float | None = None, fail_from: float | None = N
     def correct(guess, s):
         return guarded(newton(problem, guess, s).state, s)
 
-    def lowest(tangent, mass, shift):
+    def lowest(tangent, mass, shift, start=None):
         values, vectors = lowest_eigenpairs(tangent, mass, 1, shift)
         return float(values[0]), vectors[:, 0]
 

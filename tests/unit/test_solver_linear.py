@@ -164,3 +164,54 @@ def test_inertia_sees_a_mode_the_shift_invert_lanczos_misses():
     values, _ = lowest_eigenpairs(matrix, mass, 1, shift=0.0)
     assert values[0] > 0  # the value nearest the shift, not the lowest (documented limitation)
     assert linear.inertia(matrix)[1] == 10 + 1
+
+
+def _perturbed_inverse(matrix: np.ndarray, size: float, rank: int = 2, seed: int = 3):
+    """x -> (A + E)^-1 x with E a symmetric rank-``rank`` error of norm ``size`` times A's
+    smallest singular value, so ||I - A (A + E)^-1|| ~ ``size``: what a factorization with
+    perturbed pivots applies."""
+    rng = np.random.default_rng(seed)
+    vectors, _ = np.linalg.qr(rng.standard_normal((matrix.shape[0], rank)))
+    error = size * np.linalg.svd(matrix, compute_uv=False).min() * (vectors @ vectors.T)
+    perturbed = np.linalg.inv(matrix + error)
+    return lambda rhs: perturbed @ rhs
+
+
+@pytest.mark.parametrize("matrix", [laplacian_2d(8), saddle_point()], ids=["laplace", "saddle"])
+def test_refinement_removes_a_perturbed_pivot_error(matrix):
+    """A low-rank error of the factorization (||I - A P^-1|| ~ 1e-3): each refinement step
+    gains about that factor, so the relative residual reaches the target in a few steps, and the
+    solution is A's to the conditioning's accuracy."""
+    dense = matrix.toarray()
+    rhs = np.random.default_rng(2).standard_normal(dense.shape[0])
+    approximate = _perturbed_inverse(dense, 1e-3)
+    first = np.linalg.norm(rhs - dense @ approximate(rhs)) / np.linalg.norm(rhs)
+    assert first > 1e-9  # the unrefined solve misses the target
+    x, relative = linear.refine_solution(lambda v: dense @ v, approximate, rhs, target=1e-11)
+    assert relative <= 1e-11
+    assert relative == pytest.approx(np.linalg.norm(rhs - dense @ x) / np.linalg.norm(rhs))
+    expected = np.linalg.solve(dense, rhs)
+    assert np.linalg.norm(x - expected) <= 1e-10 * np.linalg.cond(dense) * np.linalg.norm(
+        expected)
+
+
+def test_refinement_stops_where_it_stops_gaining():
+    """An approximation too poor to contract (P^-1 = 3 A^-1: I - A P^-1 = -2 I): refinement
+    returns the best iterate it had, with its true residual, instead of running on."""
+    dense = laplacian_2d(6).toarray()
+    rhs = np.random.default_rng(4).standard_normal(dense.shape[0])
+    inverse = np.linalg.inv(dense)
+
+    def approximate(v):
+        return 3.0 * (inverse @ v)
+
+    calls = []
+
+    def apply(v):
+        calls.append(1)
+        return dense @ v
+
+    x, relative = linear.refine_solution(apply, approximate, rhs, target=1e-14, steps=20)
+    assert len(calls) == 2  # the first solve and one correction, which doubled the residual
+    assert relative == pytest.approx(np.linalg.norm(rhs - dense @ x) / np.linalg.norm(rhs))
+    assert relative == pytest.approx(2.0, rel=1e-9)  # ||b - A (3 A^-1 b)|| = 2 ||b||

@@ -253,7 +253,7 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
     """:func:`lce_cli.analysis.critical.class_stage` with the path's own class label (the
     model without symmetry planes calls its one class ``first_mode``); ``path_label`` None:
     the path's class is not asked."""
-    from lce_cli.solver.stability import linear_buckling, lowest_eigenpairs
+    from lce_cli.solver.stability import WARM_KRYLOV, linear_buckling, lowest_eigenpairs
 
     views = {path_label: path} if path_label is not None else {}
     views.update({label: SubspacePath(path, problem)
@@ -262,10 +262,11 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
     unsymmetric = bool(getattr(path, "unsymmetric", False)) and getattr(
         path, "stability", "symmetric") == "full"
 
-    def lowest(tangent, mass, shift):
+    def lowest(tangent, mass, shift, start=None):
         if unsymmetric:
-            return lowest_real_eigenpair(tangent, mass, shift)
-        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift)
+            return lowest_real_eigenpair(tangent, mass, shift, start)
+        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start,
+                                            krylov=None if start is None else WARM_KRYLOV)
         return float(values[0]), vectors[:, 0]
 
     return ScreenedPathStability(
@@ -793,25 +794,14 @@ class GuardedClassWatch(ClassWatch):
     interpolated inside the inertia bracket, far along a contact path) without ending the
     run: the crossing is then reported at the bracket's end, with a note."""
 
-    def __call__(self, s: float, state: np.ndarray) -> float:
-        from lce_cli.analysis.postbuckling import locate_secondary, lowest_eigenvalue_of
+    def _locate(self, label, watch):
         from lce_cli.solver.errors import SolverError
 
-        counts = []
-        for label, watch in self.watches.items():
-            counts.append(watch(s, state))
-            if watch.bracket is not None and label not in self.located:
-                lowest = lowest_eigenvalue_of(self.problem, self.views[label])
-                try:
-                    found = locate_secondary(watch, self._newton,
-                                             lambda x, t, f=lowest: f(x, t)[0], self._tolerance)
-                except SolverError:
-                    found = None
-                    self.unlocated.append(label)
-                self.located[label] = found[0] if found is not None else s
-                watch.bracket = "located"
-        known = [c for c in counts if c is not None]
-        return float(sum(known)) if known else math.nan
+        try:
+            return super()._locate(label, watch)
+        except SolverError:
+            self.unlocated.append(label)
+            return None
 
     @property
     def unlocated(self) -> list[str]:
@@ -854,7 +844,7 @@ def buckled_path(case, post: PostBuckling, recorder, scene: Scene, events: Event
         full = problem.full_state(state, s)
         T = load.temperature_at(s)
         values = path_values(body, problem, walls, full, s, post)
-        values["unstable_directions"] = watch(s, state)
+        values["unstable_directions"] = watch(s, state, info)
         if (free is not None and values["contact_force"] > 0
                 and not math.isfinite(track.data["T_first_contact"])):
             track.data["T_first_contact"] = (

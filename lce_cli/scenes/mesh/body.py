@@ -228,17 +228,20 @@ class MeshProblem(FEProblem):
         return self._stability_matrix(self.tangent(state, load_parameter))
 
 
-def lowest_real_eigenpair(stiffness, mass, shift: float | None) -> tuple[float, np.ndarray]:
+def lowest_real_eigenpair(stiffness, mass, shift: float | None,
+                          start: np.ndarray | None = None) -> tuple[float, np.ndarray]:
     """The smallest real eigenvalue of an unsymmetric pencil K v = mu M v (M semidefinite)
     near and above ``shift``, by shift-invert Arnoldi (the few eigenvalues nearest the shift;
     complex pairs, a flutter-type spectrum, are skipped: the static criterion is a real
     eigenvalue through zero).  The shift is lowered below any real eigenvalue found under
-    it, as :func:`lce_cli.solver.stability.lowest_eigenpairs` does."""
+    it, as :func:`lce_cli.solver.stability.lowest_eigenpairs` does; ``start``: a guess of
+    the mode (:func:`lce_cli.solver.stability.start_vector`)."""
     import scipy.sparse as sp
     import scipy.sparse.linalg as spla
 
     from lce_cli.solver import linear
     from lce_cli.solver.errors import SolverError
+    from lce_cli.solver.stability import start_vector
 
     K, M = sp.csr_matrix(stiffness), sp.csr_matrix(mass)
     size = K.shape[0]
@@ -254,7 +257,7 @@ def lowest_real_eigenpair(stiffness, mass, shift: float | None) -> tuple[float, 
         solve = linear.factorize(K - sigma * M, symmetric=False)
         operator = spla.LinearOperator((size, size), matvec=solve, dtype=float)
         values, vectors = spla.eigs(K, k=min(6, size - 2), M=M, sigma=sigma, OPinv=operator,
-                                    which="LM", v0=np.ones(size) / np.sqrt(size), tol=1e-10)
+                                    which="LM", v0=start_vector(size, start), tol=1e-10)
         real = np.abs(values.imag) <= 1e-8 * np.maximum(np.abs(values.real), 1e-300)
         if not np.any(real):
             sigma -= max(abs(sigma), float(np.abs(values).min()))
