@@ -275,6 +275,38 @@ class FEProblem:
     def tangent(self, state: np.ndarray, load_parameter: float) -> sp.csr_matrix:
         return self.tangent_at_full(self.full_state(state, load_parameter), load_parameter)
 
+    def step_fraction(self, state: np.ndarray, load_parameter: float,
+                      predictor: np.ndarray, target: float) -> float:
+        """The fraction of a continuation step from (state, load_parameter) to its predictor
+        at ``target`` worth taking (1: all of it).
+
+        Why: a step that starts clear of every wall and whose predictor presses deep into one
+        (the tetrahedral valve's first contact: 0.05 of the load range from no contact to a
+        predictor residual 600 times the load's) leaves Newton to find the contact zone by
+        damped steps: 25 iterations without converging, then 23 for the half step (165 s).
+        So such a step is shortened until its predictor presses at most ``delta`` into any
+        wall, delta = (the body's largest shear modulus) / penalty: the depth a contact
+        pressure of that modulus would give, a few times the penetration at equilibrium.  A
+        step that starts in contact keeps its length (its tangent knows the contact zone).
+        The gaps are linear in the step (predictor and wall offset linear in it), so the
+        fraction is exact for the predictor."""
+        walls = [term for term in self.extra_terms if hasattr(term, "gap")]
+        if not walls:
+            return 1.0
+        start = self.full_state(state, load_parameter)
+        end = self.full_state(predictor, target)
+        fraction = 1.0
+        for wall in walls:
+            gap_start, gap_end = wall.gap(start, load_parameter), wall.gap(end, target)
+            if np.any(gap_start < 0.0):
+                return 1.0
+            allowed = float(self._mu.max()) / wall.penalty
+            deep = gap_end < -allowed
+            if np.any(deep):
+                fraction = min(fraction, float(np.min(
+                    (gap_start[deep] + allowed) / (gap_start[deep] - gap_end[deep]))))
+        return fraction
+
     def tangent_at_full(self, full: np.ndarray, load_parameter: float) -> sp.csr_matrix:
         """The reduced tangent at a full dof vector, which may come from another problem on
         the same mesh (the antisymmetric block at a symmetric state)."""

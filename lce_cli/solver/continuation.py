@@ -125,7 +125,9 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
     like sqrt(s - s_c) and in contact the path bends at every new contact point, where the
     secant overshoots (initial residuals 1e3 times a straight step's on the tetrahedral
     valve, 8-25 Newton iterations) and the tangent does not; next to a limit point the tangent
-    is nearly singular and the secant is the safer one.
+    is nearly singular and the secant is the safer one.  A problem with
+    ``step_fraction(state, load, predictor, target)`` may shorten a step from its predictor
+    (:meth:`lce_cli.model.FEProblem.step_fraction`: a predictor deep into a wall).
 
     Step sizes are magnitudes; the sign comes from ``load_end - load_start``. The path ends
     at ``load_end`` (status ``completed``), when ``stop`` says so (``stopped``: a quantity
@@ -140,6 +142,7 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
 
     options["load_velocity"] = True
     norm = problem_norm(problem)
+    limit = getattr(problem, "step_fraction", None)  # e.g. a predictor deep into a wall
     start = newton(problem, state, load_start, **options)
     current_state, current_load = start.state, float(load_start)
     velocity = start.load_velocity
@@ -162,6 +165,12 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
             velocity = _euler_direction(problem, current_state, current_load)
         predictor, residual = _predictor(problem, norm, current_state, current_load, target,
                                          velocity, previous_state, previous_load)
+        fraction = limit(current_state, current_load, predictor, target) if limit else 1.0
+        if fraction < 1.0 and fraction * this_step >= min_step:
+            this_step *= fraction
+            target = current_load + direction * this_step
+            predictor, residual = _predictor(problem, norm, current_state, current_load,
+                                             target, velocity, previous_state, previous_load)
         try:
             solved = newton(problem, predictor, target, residual=residual, **options)
         except ConvergenceError as error:
