@@ -84,7 +84,14 @@ class PathSolvers:
             raise SolverError(f"arclength did not reach s={s_to:.6g} ({run.status})")
         return run.final_state
 
-    def newton(self, problem, guess: np.ndarray, s: float) -> np.ndarray:
+    def newton(self, problem, guess: np.ndarray, s: float,
+               max_iterations: int | None = None) -> np.ndarray:
+        """Newton at s from ``guess``; ``max_iterations`` caps the case's limit (a corrector
+        with a fallback fails early instead)."""
         from lce_cli.solver.newton import newton
 
-        return newton(problem, guess, s, **self.newton_options).state
+        options = dict(self.newton_options)
+        if max_iterations is not None:
+            options["max_iterations"] = min(max_iterations, options.get("max_iterations",
+                                                                        max_iterations))
+        return newton(problem, guess, s, **options).state

@@ -52,8 +52,11 @@ logger = logging.getLogger(__name__)
 # below this size, dense LAPACK is both faster and more robust than ARPACK
 _DENSE_LIMIT = 60
 # ARPACK's Krylov dimension (ncv) for one eigenpair started from a nearby state's mode
-# (:func:`lowest_eigenpairs`, ``krylov``): measured in docs/internals.md
-WARM_KRYLOV = 10
+# (:func:`lowest_eigenpairs`, ``krylov``).  Measured on the tetrahedral valve's tangent at
+# 65.21 degC (105k unknowns) started from the reference state's mode: ncv 20 (SciPy's
+# default) 21 solves, 12.1 s; ncv 8: 9 solves, 6.2 s; ncv 6: 7 solves, 4.3 s; the eigenvalue
+# the same to 6e-11
+WARM_KRYLOV = 6
 
 
 def _mass_norm(vector: np.ndarray, mass) -> float:

@@ -248,6 +248,13 @@ def load_tolerance(case, load) -> float:
     return 0.25 * case.analysis.critical_tolerance * min(s for s in slopes if s > 0)
 
 
+# Newton iterations of the critical search's corrector from a neighbouring point's state
+# before it hands over to load control from the path (ScreenedPathStability.correct).  Next
+# to the knee of the tetrahedral valve's imperfect path the corrector either converges in
+# 2-4 iterations or wanders for all 25 (96 s at 105k unknowns)
+CORRECTOR_ITERATIONS = 8
+
+
 def class_stage(path, path_label: str | None, class_problems: dict, solvers
                 ) -> ScreenedPathStability:
     """:func:`lce_cli.analysis.critical.class_stage` with the path's own class label (the
@@ -271,7 +278,7 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
 
     return ScreenedPathStability(
         path, views, lambda x, a, b: solvers.advance(path, x, a, b),
-        lambda x, s: solvers.newton(path, x, s), lowest,
+        lambda x, s: solvers.newton(path, x, s, max_iterations=CORRECTOR_ITERATIONS), lowest,
         lambda view, x, s: linear_buckling(view, x, s).load_parameter, step=solvers.step)
 
 
