@@ -825,13 +825,12 @@ def _symmetric_parts(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray, np.ndarr
     return pattern, scale, upper
 
 
-_REFINED_RESIDUAL = 1e-10  # relative residual a solve with perturbed pivots aims at ...
-# ... and the one it accepts where refinement stagnates above that: the attainable accuracy
-# of a nearly singular matrix (condition number times round-off).  Measured on the CCR
-# tetrahedral tangent (105k unknowns) next to the knee of an imperfect path: PARDISO's
-# solution 1.2e-4, refined 6.0e-8, 2.0e-10, then 2.0e-10, 1.9e-10 (stagnant); refusing it
-# made every load step there fail at its first iterate and cut back (100 s for 0.07 K)
-_ATTAINABLE_RESIDUAL = 1e-8
+# relative residual a solve with perturbed pivots must reach.  Not less strict: next to the
+# knee of an imperfect path (the tetrahedral valve at 65.28 degC) the tangent is nearly
+# singular and refinement stagnates at 2e-10; accepting that (1e-8 was tried) let Newton run
+# on there for 16-25 iterations where refusing it fails the step at its first iterate (3 s)
+# and the step is cut: --until critical took longer with the acceptance (measured twice)
+_REFINED_RESIDUAL = 1e-10
 _REFINEMENT_STEPS = 5
 # below this size a perturbed LDL^T hands over to SuperLU (exact solves, cheap there)
 CHECKED_SOLVE_MIN_SIZE = 10_000
@@ -875,9 +874,8 @@ def refine_solution(apply: Callable[[np.ndarray], np.ndarray],
 def _checked_solve(csr: sp.csr_matrix, scale: np.ndarray, handle: _Pardiso, slot: int,
                    upper: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
     """Solves of D A D with PARDISO's (perturbed, iteratively refined) LDL^T whose residual is
-    checked: :func:`refine_solution` aims at ``_REFINED_RESIDUAL`` and accepts
-    ``_ATTAINABLE_RESIDUAL`` where refinement stagnates; past that the solve (and every later
-    one) goes to SuperLU of the equilibrated A (z = D y solves A z = D^-1 b), which raises
+    checked: :func:`refine_solution` must reach ``_REFINED_RESIDUAL``; past that the solve (and
+    every later one) goes to SuperLU of the equilibrated A (z = D y solves A z = D^-1 b), which raises
     if A is singular."""
     scaled_matrix = sp.diags(scale) @ csr @ sp.diags(scale)
     fallback: list[Callable[[np.ndarray], np.ndarray]] = []
@@ -911,7 +909,7 @@ def _checked_solve(csr: sp.csr_matrix, scale: np.ndarray, handle: _Pardiso, slot
         if not fallback:
             x, relative = refine_solution(lambda v: scaled_matrix @ v,
                                           lambda b: handle.solve(slot, upper, b), rhs)
-            if relative <= _ATTAINABLE_RESIDUAL:
+            if relative <= _REFINED_RESIDUAL:
                 return x
             logger.debug("PARDISO's refined solution has residual %.1e: SuperLU takes over",
                          relative)

@@ -477,11 +477,22 @@ def geometric_stiffness(problem, state: np.ndarray, load_parameter: float,
     stability tangent's (:func:`stability_tangent`), which may be a block of it.
     Both are exact for tangents linear in the prestress (classical buckling); the load scale
     makes eps a *relative* perturbation of s (temperature in °C, a load factor ~1, ...).
-    Returns ``(K0, K_sigma, du1, eps)``.
+    Returns ``(K0, K_sigma, du1, eps)``; :func:`_geometric_stiffness` also the factorization
+    of K0 where K0 is the problem's own tangent (its linearised buckling reuses it).
     """
+    return _geometric_stiffness(problem, state, load_parameter, step, scheme)[:4]
+
+
+def _geometric_stiffness(problem, state: np.ndarray, load_parameter: float,
+                         step: float | None, scheme: str):
+    """:func:`geometric_stiffness` and the factorization of K0, or None where the stability
+    tangent differs from the problem's (a block, a symmetric part)."""
     load_derivative = np.asarray(problem.load_derivative(state, load_parameter), dtype=float)
-    prestress = linear.factorize(problem.tangent(state, load_parameter))(-load_derivative)
+    tangent = sp.csr_matrix(problem.tangent(state, load_parameter), dtype=float)
+    factorization = linear.factorize(tangent)
+    prestress = factorization(-load_derivative)
     tangent0 = sp.csr_matrix(stability_tangent(problem, state, load_parameter), dtype=float)
+    same = tangent0.shape == tangent.shape and (tangent0 - tangent).count_nonzero() == 0
     scale = max(1.0, abs(load_parameter))
     eps64 = np.finfo(float).eps
     if scheme == "central":
@@ -495,7 +506,7 @@ def geometric_stiffness(problem, state: np.ndarray, load_parameter: float,
         k_sigma = (sp.csr_matrix(plus) - tangent0) / eps
     else:
         raise ValueError("scheme must be 'central' or 'forward'")
-    return tangent0, sp.csr_matrix(k_sigma), prestress, eps
+    return tangent0, sp.csr_matrix(k_sigma), prestress, eps, factorization if same else None
 
 
 def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: int = 1, *,
@@ -516,9 +527,11 @@ def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: in
     Returns :class:`LinearBuckling`; raises :class:`SolverError` if no positive mu is found.
     """
     mass = stability_mass(problem) if mass is None else mass
-    tangent0, k_sigma, _, eps = geometric_stiffness(problem, state, load_parameter, step, scheme)
+    tangent0, k_sigma, _, eps, solve = _geometric_stiffness(problem, state, load_parameter,
+                                                             step, scheme)
     size = tangent0.shape[0]
-    solve = linear.factorize(tangent0)
+    if solve is None:
+        solve = linear.factorize(tangent0)
     wanted = min(size - 2, max(2 * count + 4, 8))
     if size <= _DENSE_LIMIT or wanted < count:
         operator = solve(-k_sigma.toarray())
