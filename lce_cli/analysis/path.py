@@ -50,11 +50,13 @@ class PathSolvers:
                             newton_options=self.newton_options, keep_states=False,
                             max_steps=self.max_steps)
 
-    def advance(self, problem, state: np.ndarray, s_from: float, s_to: float) -> np.ndarray:
-        """The converged state at s_to, reached in one step (cut back if needed)."""
+    def advance(self, problem, state: np.ndarray, s_from: float, s_to: float,
+                callback=None) -> np.ndarray:
+        """The converged state at s_to, reached in one step (cut back if needed);
+        ``callback(step, s, state, info)`` sees every converged point on the way."""
         if s_to == s_from:
             return self.newton(problem, state, s_to)
-        return self.load_control(problem, state, s_from, s_to,
+        return self.load_control(problem, state, s_from, s_to, callback=callback,
                                  step=abs(s_to - s_from)).final_state
 
     def arclength(self, problem, state: np.ndarray, s: float, callback=None):

@@ -109,13 +109,18 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
                  callback: Callback | None = None, stop: Stop | None = None,
                  newton_options: dict | None = None, growth_factor: float = 1.5,
                  quick_iterations: int = 4, keep_states: bool = True,
-                 max_steps: int | None = None) -> PathResult:
+                 max_steps: int | None = None, slow_iterations: int = 10) -> PathResult:
     """Increment the load parameter from ``load_start`` to ``load_end``.
 
     Step control: a failed Newton solve (:class:`ConvergenceError`) halves the step and retries
     from the last converged point; below ``min_step`` a :class:`StepTooSmallError` is raised.
     After a quick convergence (``<= quick_iterations``) the next step grows by ``growth_factor``
-    up to ``max_step``. The last step is shortened to land exactly on ``load_end``.
+    up to ``max_step``; after a slow one (``>= slow_iterations``) it is halved, not below
+    ``min_step`` nor an eighth of ``max_step`` (a path whose every step is slow must not
+    crawl): Newton's iterations grow faster than the step on a path that bends (a
+    contact zone spreading along the tetrahedral valve: steps of 0.05 of the range took 14
+    and 12 iterations, 43 s each at 105k unknowns, steps of 0.025 there 5-8).  The last step
+    is shortened to land exactly on ``load_end``.
 
     Predictor: of the secant through the previous two converged points (a linear
     extrapolation, free, exact on linear paths) and the Euler tangent ``-K^{-1} dR/ds`` at the
@@ -143,6 +148,7 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
     options["load_velocity"] = True
     norm = problem_norm(problem)
     limit = getattr(problem, "step_fraction", None)  # e.g. a predictor deep into a wall
+    slowest_step = max_step / 8.0 if math.isfinite(max_step) else min_step
     start = newton(problem, state, load_start, **options)
     current_state, current_load = start.state, float(load_start)
     velocity = start.load_velocity
@@ -190,6 +196,8 @@ def load_control(problem, state: np.ndarray, load_start: float, load_end: float,
         velocity = solved.load_velocity
         if solved.iterations <= quick_iterations and this_step >= step_size:
             step_size = min(step_size * growth_factor, max_step)
+        elif solved.iterations >= slow_iterations:
+            step_size = max(0.5 * this_step, min_step, slowest_step)
         # next_step: the step this loop takes next (a restart from this point uses it)
         _record(result, step, current_load, current_state, solved.iterations, this_step,
                 keep_states, callback, {"next_step": step_size, "inertia": solved.inertia,

@@ -874,9 +874,9 @@ def refine_solution(apply: Callable[[np.ndarray], np.ndarray],
 def _checked_solve(csr: sp.csr_matrix, scale: np.ndarray, handle: _Pardiso, slot: int,
                    upper: np.ndarray) -> Callable[[np.ndarray], np.ndarray]:
     """Solves of D A D with PARDISO's (perturbed, iteratively refined) LDL^T whose residual is
-    checked: :func:`refine_solution` must reach ``_REFINED_RESIDUAL``; past that the solve (and
-    every later one) goes to SuperLU of the equilibrated A (z = D y solves A z = D^-1 b), which raises
-    if A is singular."""
+    checked: :func:`refine_solution` must reach ``_REFINED_RESIDUAL``; past that the solve
+    (and every later one) goes to SuperLU of the equilibrated A (z = D y solves
+    A z = D^-1 b), which raises if A is singular."""
     scaled_matrix = sp.diags(scale) @ csr @ sp.diags(scale)
     fallback: list[Callable[[np.ndarray], np.ndarray]] = []
 

@@ -32,7 +32,8 @@ Failure
 -------
 :class:`ConvergenceError` is raised on a non-finite residual, on divergence (the residual exceeds
 ``divergence_factor * reference_norm``, or grows for ``max_growth`` consecutive iterations), on
-the iteration limit, on a cycle (a residual norm met before: :func:`repeats`), and when the
+the iteration limit, on a cycle (a residual norm met before: :func:`repeats`), on a jump (an
+update that throws a converging solve 1e3-fold back: :func:`jumps`), and when the
 tangent cannot be factorized (the underlying
 :class:`LinearSolverError` is chained) — so continuation can simply cut its step back.
 """
@@ -114,6 +115,21 @@ def repeats(norms: list[float], new_norm: float, relative: float = 1e-5) -> bool
     Equal norms to 1e-5 of distinct states are not met in practice."""
     return new_norm > 0 and any(abs(new_norm - old) <= relative * new_norm
                                 for old in norms[:-1])
+
+
+# a residual this many times the smallest of the solve, after at least two updates, ends it
+JUMP_FACTOR = 1e3
+
+
+def jumps(norms: list[float], new_norm: float) -> bool:
+    """Did an update throw a converging solve far back?  After two or more updates the new
+    residual norm exceeds ``JUMP_FACTOR`` times the smallest so far (the backtracking found
+    no shorter step that lowers it).  Measured on the tetrahedral valve pressed on its walls
+    (105k unknowns): 1.6e-3, 2.3e-4, 2.3e-4, then 1.6 (a contact zone flipping), and 21
+    damped iterations creeping down to 1.3e-3 until the limit, 104 s; the half step then
+    converged in 5.  The first update is exempt: from a predictor clear of a wall it may
+    press into it before Newton sees the contact, and then converges."""
+    return len(norms) >= 2 and new_norm > JUMP_FACTOR * min(norms)
 
 
 def backtrack(residual_of, norm, state: np.ndarray, increment: np.ndarray, old_norm: float,
@@ -219,12 +235,16 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
                 state, increment, residual_norms[-1], (trial, residual, trial_norm))
         state = trial
         repeated = repeats(residual_norms, trial_norm)
+        jumped = jumps(residual_norms, trial_norm)
         residual_norms.append(trial_norm)
         if not np.isfinite(residual_norms[-1]) or not np.all(np.isfinite(state)):
             return fail("non-finite residual")
         if repeated:
             return fail("the residual norms repeat (a cycle: a penalty contact's active set"
                         " toggling between the same states)")
+        if jumped:
+            return fail(f"an update raised the residual {JUMP_FACTOR:.0e}-fold above the"
+                        " smallest one of this solve (a contact zone flipping)")
         if residual_norms[-1] > divergence_factor * max(reference, residual_norms[0]):
             return fail("residual diverged")
         growth = growth + 1 if residual_norms[-1] > residual_norms[-2] else 0

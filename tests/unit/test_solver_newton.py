@@ -120,3 +120,39 @@ def test_singular_tangent_is_convergence_error():
 
     with pytest.raises(ConvergenceError):
         newton(Flat(), np.array([1.0]), 0.0)
+
+
+class Kinked(Arctangent):
+    """R(x) = x for |x| <= 1 and 1e3 x beyond (a stiff contact-like branch); the tangent is
+    exact beyond 1 but misleading inside (0.9, and 0.001 within 0.05 of the root), so an
+    update from near the root flies out to the stiff branch, from where one exact step
+    lands on the root."""
+
+    def residual(self, state, load_parameter):
+        x = state[0]
+        return np.array([x if abs(x) <= 1.0 else 1e3 * x])
+
+    def tangent(self, state, load_parameter):
+        x = abs(state[0])
+        slope = 1e3 if x > 1.0 else (0.9 if x > 0.05 else 1e-3)
+        return sp.csr_matrix(np.array([[slope]]))
+
+
+def test_an_update_that_throws_a_converging_solve_back_ends_it():
+    """From 0.8: residuals 0.8, 0.089, 0.0099, then 9.9e3 (a million-fold jump after two
+    updates; no backtracking step lowers it): the solve fails there, though one more step
+    would land on the root, because on a contact path such a jump was followed by 21
+    creeping iterations (the module's ``jumps``)."""
+    result = newton(Kinked(), np.array([0.8]), 0.0, atol=1e-8, raise_on_failure=False)
+    assert not result.converged and result.iterations == 3
+    assert result.residual_norms[-1] > 1e3 * min(result.residual_norms[:-1])
+    with pytest.raises(ConvergenceError, match="raised the residual"):
+        newton(Kinked(), np.array([0.8]), 0.0, atol=1e-8)
+
+
+def test_a_first_update_may_jump():
+    """From 0.01 the first update flies to -10 (residual 1e4, a million times the start's),
+    then lands on the root: the first update is exempt (a predictor clear of a wall that
+    Newton pushes into it)."""
+    result = newton(Kinked(), np.array([0.01]), 0.0, atol=1e-8)
+    assert result.converged and result.iterations == 2 and abs(result.state[0]) < 1e-8

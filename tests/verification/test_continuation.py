@@ -275,3 +275,41 @@ def test_load_control_lands_exactly_on_load_end():
                           min_step=1e-9, callback=lambda step, s, x, info: seen.append(s))
     assert result.status == "completed"
     assert seen[-1] == 1.0 and len(seen) == 11
+
+
+class SlowSpring:
+    """R(x, s) = x + x^3 - 10 s with a tangent 1.25 times too stiff: Newton contracts only
+    by 0.2 per iteration, so a step's iteration count grows with its initial residual."""
+
+    size = 1
+
+    def residual(self, state, load_parameter):
+        return state + state**3 - 10.0 * load_parameter
+
+    def tangent(self, state, load_parameter):
+        return sp.csr_matrix(np.array([[1.25 * (1.0 + 3.0 * state[0] ** 2)]]))
+
+    def load_derivative(self, state, load_parameter):
+        return np.array([-10.0])
+
+    def mass(self):
+        return sp.eye(1, format="csr")
+
+
+def test_a_slow_step_halves_the_next_one():
+    """After a step that took slow_iterations or more Newton iterations the next one is half
+    of it, down to an eighth of max_step (here every step is slow: without the floor the
+    path would crawl in ever smaller steps); every point is still an equilibrium
+    (x + x^3 = 10 s to the tolerance)."""
+    path = load_control(SlowSpring(), np.zeros(1), 0.0, 1.0, initial_step=0.5, min_step=1e-6,
+                        max_step=0.5, slow_iterations=8,
+                        newton_options={"rtol": 1e-12, "reuse_tangent": False})
+    assert path.status == "completed"
+    slow = [k for k in range(1, len(path.iterations) - 1) if path.iterations[k] >= 8]
+    assert slow, path.iterations
+    for k in slow:
+        if path.load_parameters[k + 1] < 1.0:  # the last step may be shortened to land on 1
+            assert path.step_sizes[k + 1] == pytest.approx(max(0.5 * path.step_sizes[k],
+                                                              0.5 / 8.0))
+    for s, x in zip(path.load_parameters, path.states, strict=True):
+        assert x[0] + x[0] ** 3 == pytest.approx(10.0 * s, abs=1e-9)

@@ -277,7 +277,7 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
         return float(values[0]), vectors[:, 0]
 
     return ScreenedPathStability(
-        path, views, lambda x, a, b: solvers.advance(path, x, a, b),
+        path, views, lambda x, a, b, keep=None: solvers.advance(path, x, a, b, callback=keep),
         lambda x, s: solvers.newton(path, x, s, max_iterations=CORRECTOR_ITERATIONS), lowest,
         lambda view, x, s: linear_buckling(view, x, s).load_parameter, step=solvers.step)
 
@@ -301,15 +301,32 @@ class ScreenedPathStability(PathStability):
         super().__init__(*args, **kwargs)
         self.step, self.s_max = step, s_max
         self._states: dict[float, np.ndarray] = {}
+        # every state load control converged to on the way (its cut-back steps): a later
+        # solve toward a nearby target starts from the nearest one below it
+        self._passed: dict[float, np.ndarray] = {}
         self._eigen: dict[tuple[str, float], tuple[float, np.ndarray]] = {}
         self.screened: dict[str, str] = {}
         self.linear: dict[str, float] = {}  # the raw linearised predictions
 
     def advance(self, state, s_from: float, s_to: float):
+        """The path state at s_to, from the path state passed nearest below it (Why: next to
+        an imperfect knee load control reaches a target in 5-8 cut-back steps, and the
+        critical search's next target lies between the same points: from the highest of
+        them it is one step; measured on the tetrahedral valve, 60 s per repeated solve)."""
         key = float(s_to)
         if key not in self._states:
-            self._states[key] = super().advance(state, s_from, s_to)
+            nearer = [k for k in self._passed if s_from < k < key] if s_from < key else []
+            if nearer:
+                s_from = max(nearer)
+                state = self._passed[s_from]
+            self.solves += 1
+            self._announce("path solve", s_to)
+            self._states[key] = self._solve(state, s_from, s_to, self._keep)
         return self._states[key]
+
+    def _keep(self, step: int, s: float, state, info=None) -> None:
+        if step > 0:
+            self._passed[float(s)] = state.copy()
 
     def correct(self, guess, s: float):
         """Newton at s from ``guess``; where it fails (close to a critical point the tangent
