@@ -208,19 +208,30 @@ def locate_secondary(watch: InertiaWatch, newton: Callable, lowest: Callable,
 def lowest_eigenvalue_of(problem, view=None) -> Callable:
     """``lowest(state, s) -> (mu, mu_reference)``: the lowest eigenvalue of the problem's
     tangent (or of a class ``view``'s pencil at the problem's state), with the shift below
-    the reference state's value (computed once)."""
-    from lce_cli.solver.stability import lowest_eigenpairs, stability_mass, stability_tangent
+    the reference state's value (computed once), ARPACK started from the last mode
+    (:data:`lce_cli.solver.stability.WARM_KRYLOV`)."""
+    from lce_cli.solver.stability import (
+        WARM_KRYLOV,
+        lowest_eigenpairs,
+        stability_mass,
+        stability_tangent,
+    )
 
     view = problem if view is None else view
     reference: dict[str, float] = {}
+    last: dict[str, np.ndarray] = {}  # the last mode: each later solve starts from it
 
     def lowest(state, s):
         if "mu" not in reference:
-            values, _ = lowest_eigenpairs(
+            values, vectors = lowest_eigenpairs(
                 stability_tangent(view, problem.initial_state(), 0.0), stability_mass(view), 1)
             reference["mu"] = float(values[0])
-        values, _ = lowest_eigenpairs(stability_tangent(view, state, s), stability_mass(view),
-                                      1, -0.5 * abs(reference["mu"]))
+            last["mode"] = vectors[:, 0]
+        values, vectors = lowest_eigenpairs(stability_tangent(view, state, s),
+                                            stability_mass(view), 1,
+                                            -0.5 * abs(reference["mu"]), start=last["mode"],
+                                            krylov=WARM_KRYLOV)
+        last["mode"] = vectors[:, 0]
         return float(values[0]), reference["mu"]
 
     return lowest

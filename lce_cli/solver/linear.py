@@ -590,6 +590,7 @@ class _Pardiso:
         for index, value in settings.items():
             self.iparm[index - 1] = value
         self.free_slots = list(range(maxfct, 0, -1))
+        self.kept: int | None = None  # the free slot whose factor memory is kept (release)
         self.analysed_with_values = False
         # pivots the first factorization after this handle's analysis perturbed: intrinsic to
         # the matrix family (quadratic tetrahedra with bubbles: ~1e-4 of the pivots, fixed
@@ -611,6 +612,8 @@ class _Pardiso:
         """Numeric factorization into a free slot: (slot, (positive, negative, perturbed))."""
         with _LOCK:
             slot = self.free_slots.pop()
+            if slot == self.kept:
+                self.kept = None  # in use again: its memory is reused by phase 22
             error, _ = _call(self.function, self.pt, self.maxfct, slot, self.mtype, 22, self.n,
                              data, self.ia, self.ja, self.perm, self.iparm)
             if error != 0:
@@ -628,14 +631,29 @@ class _Pardiso:
         return np.ascontiguousarray(x).reshape(rhs.shape)
 
     def release(self, slot: int) -> None:
-        """Phase 0 for one slot (its L and U), which becomes free again."""
+        """The slot becomes free again, its factor memory kept for the next factorization
+        (the free list is last in, first out), and the slot kept before freed (phase 0).
+
+        Why keep one: a Newton solve lets its previous factorization go once the next is
+        made, so factorizations alternate between two slots; freeing a slot's L and U at
+        once made MKL allocate and the kernel zero them again for the next one.  Six
+        factorizations and solves of the 105k-unknown tetrahedral tangent, three runs each:
+        wall median 13.7 s freeing every slot, 12.6 s keeping one; system time 3.7-7.0 s
+        against 2.8-3.0 s; 820k page faults against 580k.  At most one factor's memory per
+        handle is kept free this way."""
         with _LOCK:
-            try:
-                _call(self.function, self.pt, self.maxfct, slot, self.mtype, 0, self.n, None,
-                      self.ia, self.ja, self.perm, self.iparm)
-            except Exception:  # pragma: no cover - best effort at interpreter shutdown
-                pass
+            if self.kept is not None and self.kept != slot:
+                self._empty(self.kept)
+            self.kept = slot
             self.free_slots.append(slot)
+
+    def _empty(self, slot: int) -> None:
+        """Phase 0 for one free slot: its L and U are freed."""
+        try:
+            _call(self.function, self.pt, self.maxfct, slot, self.mtype, 0, self.n, None,
+                  self.ia, self.ja, self.perm, self.iparm)
+        except Exception:  # pragma: no cover - best effort at interpreter shutdown
+            pass
 
 
 _MAX_FACTORS = 6  # live factorizations of one pattern sharing one analysis

@@ -121,15 +121,15 @@ def repeats(norms: list[float], new_norm: float, relative: float = 1e-5) -> bool
 JUMP_FACTOR = 1e3
 
 
-def jumps(norms: list[float], new_norm: float) -> bool:
+def jumps(norms: list[float], new_norm: float, factor: float = JUMP_FACTOR) -> bool:
     """Did an update throw a converging solve far back?  After two or more updates the new
-    residual norm exceeds ``JUMP_FACTOR`` times the smallest so far (the backtracking found
+    residual norm exceeds ``factor`` times the smallest so far (the backtracking found
     no shorter step that lowers it).  Measured on the tetrahedral valve pressed on its walls
     (105k unknowns): 1.6e-3, 2.3e-4, 2.3e-4, then 1.6 (a contact zone flipping), and 21
     damped iterations creeping down to 1.3e-3 until the limit, 104 s; the half step then
     converged in 5.  The first update is exempt: from a predictor clear of a wall it may
     press into it before Newton sees the contact, and then converges."""
-    return len(norms) >= 2 and new_norm > JUMP_FACTOR * min(norms)
+    return len(norms) >= 2 and new_norm > factor * min(norms)
 
 
 def backtrack(residual_of, norm, state: np.ndarray, increment: np.ndarray, old_norm: float,
@@ -152,7 +152,8 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
            max_growth: int = 4, reference: float | None = None,
            raise_on_failure: bool = True, reuse_tangent: bool = False,
            reuse_contraction: float = 0.1, load_velocity: bool = False,
-           residual: np.ndarray | None = None) -> NewtonResult:
+           residual: np.ndarray | None = None,
+           jump_factor: float | None = JUMP_FACTOR) -> NewtonResult:
     """Solve ``R(state, load_parameter) = 0`` for ``state`` by full Newton (tangent every step).
 
     Parameters
@@ -171,6 +172,7 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
     load_velocity: also return d state / d s at the solution (:class:`NewtonResult`).
     residual: R(state, load_parameter) if the caller has it already (a predictor chosen by
         its residual), so it is not assembled twice.
+    jump_factor: the factor of :func:`jumps` (None: an update may throw the solve back).
 
     Returns :class:`NewtonResult`; raises :class:`ConvergenceError` on failure.
     """
@@ -235,7 +237,7 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
                 state, increment, residual_norms[-1], (trial, residual, trial_norm))
         state = trial
         repeated = repeats(residual_norms, trial_norm)
-        jumped = jumps(residual_norms, trial_norm)
+        jumped = jump_factor is not None and jumps(residual_norms, trial_norm, jump_factor)
         residual_norms.append(trial_norm)
         if not np.isfinite(residual_norms[-1]) or not np.all(np.isfinite(state)):
             return fail("non-finite residual")
@@ -243,7 +245,7 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
             return fail("the residual norms repeat (a cycle: a penalty contact's active set"
                         " toggling between the same states)")
         if jumped:
-            return fail(f"an update raised the residual {JUMP_FACTOR:.0e}-fold above the"
+            return fail(f"an update raised the residual {jump_factor:.0e}-fold above the"
                         " smallest one of this solve (a contact zone flipping)")
         if residual_norms[-1] > divergence_factor * max(reference, residual_norms[0]):
             return fail("residual diverged")

@@ -90,11 +90,11 @@ class Stiff(Pitchfork):
 
 
 def stage(e: float, fail_above: float | None = None, fail_from: float | None = None,
-          embedded: bool = False, stiff: bool = False):
+          embedded: bool = False, stiff: bool = False, newton_options: dict | None = None):
     """The stage of the toy (class "mode": the path itself, or ``embedded``; ``stiff`` adds
-    a second class).  ``fail_above``: a path solve that ends with |a| above it raises
-    ConvergenceError (Newton from the straight predictor does not reach the buckled
-    branch); ``fail_from``: every solve at s >= it fails."""
+    a second class; ``newton_options`` for every Newton solve).  ``fail_above``: a path
+    solve that ends with |a| above it raises ConvergenceError (Newton from the straight
+    predictor does not reach the buckled branch); ``fail_from``: every solve at s >= it fails."""
     problem = Pitchfork(e)
 
     def guarded(state, s):
@@ -106,11 +106,11 @@ def stage(e: float, fail_above: float | None = None, fail_from: float | None = N
 
     def solve(state, s_from, s_to):
         run = load_control(problem, state, s_from, s_to, initial_step=s_to - s_from or 1.0,
-                           min_step=1e-6, keep_states=False)
+                           min_step=1e-6, keep_states=False, newton_options=newton_options)
         return guarded(run.final_state, s_to)
 
     def correct(guess, s):
-        return guarded(newton(problem, guess, s).state, s)
+        return guarded(newton(problem, guess, s, **(newton_options or {})).state, s)
 
     def lowest(tangent, mass, shift, start=None):
         values, vectors = lowest_eigenpairs(tangent, mass, 1, shift)
@@ -175,7 +175,14 @@ def test_imperfect_pitchfork_critical_point_from_below(e, failure, bound):
     assert result.imperfect and result.classes["mode"].imperfect
     assert abs(result.load_parameter - S_C) <= bound
     reason = result.imperfection_reason
-    assert ("failed" in reason) if failure else ("rose" in reason), reason
+    # an injected failure is named; without one the knee shows as a rise of the lowest
+    # eigenvalue, or as a Newton solve from a point past it that an update throws back
+    # (newton.jumps: at e = 1e-6 the corrector from beyond the knee stalls at 1e-5, then
+    # jumps to 1e-1), which the march treats alike
+    if failure:
+        assert "failed" in reason, reason
+    else:
+        assert "rose" in reason or "raised the residual" in reason, reason
     # the state reported is an equilibrium below the crossing, with its stable mode
     s_state = result.state_load_parameter
     assert s_state <= result.load_parameter
@@ -203,7 +210,10 @@ def test_stable_buckled_branch_rise_is_detected_without_failures():
     # Newton converges everywhere here; past the knee it lands on branches whose lowest
     # eigenvalue is positive again: the search as it was returned s_c - 3.4e-4 (34
     # tolerances; its eigenvalue there 9e-4 > 0: no crossing at all), measured
-    result = first_critical(stage(1e-5), s_max=2.0, tolerance=TOLERANCE)
+    # (an update that throws the solve back is let through here, newton's jump_factor None:
+    # with it Newton fails past the knee instead, 3.4e-6 off, which the other cases test)
+    result = first_critical(stage(1e-5, newton_options={"jump_factor": None}), s_max=2.0,
+                            tolerance=TOLERANCE)
     assert result.imperfect and "rose" in result.imperfection_reason
     assert abs(result.load_parameter - S_C) < 2 * TOLERANCE
 
