@@ -25,16 +25,20 @@ BYTES_PER_DOF = {3: 64e3, 2: 6e3}
 # cases/mesh_microvalve_tet.yaml peaked at 12.5 GB over its whole run (118 kB per unknown)
 BYTES_PER_DOF_BY_ELEMENT = {"tetra": 120e3}
 BASE_BYTES = 300e6
-# One factorization of 197k 3D unknowns takes ~25 s (PARDISO, 2 cores); ~n^1.5 fits 8k-197k.
-FACTOR_SECONDS_3D = (197_223, 24.6)
+# The work of one model factorization (FACTORIZATIONS_PER_STEP of them per load step), ~n^1.5
+# (fits 8k-197k): calibrated on the whole run of cases/mesh_microvalve_tet.yaml, 105,453
+# unknowns, 2 cores, PARDISO LDL^T: 453 s of work over 20 steps, i.e. 3.8 s per model
+# factorization (its 191 real ones took 2.4 s each, assembly and solves the rest).  It was
+# 24.6 s at 197k from the LU figures, which now overstated a run 2.5-fold.
+FACTOR_SECONDS_3D = (105_453, 3.8)
 FACTORIZATIONS_PER_STEP = 6  # Newton, critical points and stability; the default valve: ~5
 WARN_SECONDS = 300.0  # "a few minutes of work"
 MEMORY_LIMIT_ENV = "LCE_MEMORY_LIMIT"  # bytes; overrides the machine's (for clusters, tests)
 # scene mesh at mesh.refinement 1: T_critical_error_estimate solves the uniformly refined
 # mesh (2^dim times the elements) while it has at most this many unknowns; its critical
-# search took ~30 factorizations on the 105k tetrahedral valve (7 path solves, 8 eigen-solves)
+# search took 3.1 min on the 105k tetrahedral valve: 49 of the model factorizations above
 ERROR_ESTIMATE_MAX_UNKNOWNS = 150_000
-ERROR_ESTIMATE_FACTORIZATIONS = 30
+ERROR_ESTIMATE_FACTORIZATIONS = 50
 
 
 @dataclass(frozen=True)

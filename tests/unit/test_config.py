@@ -687,10 +687,17 @@ def test_mesh_refinement_1_counts_the_refined_mesh_of_its_error_estimate(monkeyp
     from lce_cli.config import resources
 
     monkeypatch.setenv(resources.MEMORY_LIMIT_ENV, str(1e15))
+    # the warning threshold below the estimate (about 4 min since the LDL^T calibration):
+    # what the warning says is tested, not where the threshold lies
+    monkeypatch.setattr(resources, "WARN_SECONDS", 60.0)
     case = load_case("cases/mesh_microvalve_tet.yaml", ["mesh.refinement=1"])
     found = resources.estimate(case)
     assert found.companion_unknowns == int(found.unknowns * 2**3)
     assert found.companion_unknowns <= resources.ERROR_ESTIMATE_MAX_UNKNOWNS
+    n_ref, t_ref = resources.FACTOR_SECONDS_3D
+    companion_seconds = (t_ref * (found.companion_unknowns / n_ref) ** 1.5
+                         * resources.ERROR_ESTIMATE_FACTORIZATIONS)
+    assert found.seconds > companion_seconds  # the refined mesh's search is counted
     assert any("T_critical_error_estimate solves the refined mesh" in w for w in case.warnings)
     # refinement 2 estimates from the file at refinement 1: nothing larger than the run mesh
     assert resources.estimate(load_case("cases/mesh_microvalve_tet.yaml")).companion_unknowns == 0
