@@ -158,19 +158,24 @@ class InertiaWatch:
         self.counts: list[tuple[float, int | None]] = []
         self.bracket = None
         self._previous = None
+        self._own_untrusted = False  # this watch's own last count had perturbed pivots
 
     def __call__(self, s: float, state: np.ndarray, newton_inertia: tuple | None = None,
                  lag: int | None = None) -> int | None:
         """Count at (s, state).  ``newton_inertia``/``lag``: the counts of the LDL^T Newton
         made for this state and how many updates before it (:class:`NewtonResult`): taken as
         they are at lag 1 (saves a tangent and a factorization per step: 3.6 s on a
-        105k-unknown model); with perturbed pivots, which are intrinsic to a matrix family
-        (the quadratic tetrahedra's ~1e-4 of the pivots at every state), the count here would
-        be untrusted as well and is not computed."""
-        if newton_inertia is not None and (newton_inertia[2] > 0 or lag == 1):
+        105k-unknown model).  Where Newton's had perturbed pivots and this watch's own count
+        had them too the last time (pivots intrinsic to the matrix family: the quadratic
+        tetrahedra's ~1e-4 of them at every state at 105k unknowns), the count here would be
+        untrusted again and is not computed."""
+        untrusted = newton_inertia is not None and newton_inertia[2] > 0
+        if newton_inertia is not None and ((lag == 1 and not untrusted)
+                                           or (untrusted and self._own_untrusted)):
             counts = newton_inertia
         else:
             counts = self._inertia(self._tangent_of(state, s))
+            self._own_untrusted = counts is not None and counts[2] > 0
         if counts is None or counts[2] > 0:  # no LDL^T, or perturbed pivots: count untrusted
             self.counts.append((s, None))
             return None
