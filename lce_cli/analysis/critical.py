@@ -586,15 +586,14 @@ def class_stage(path, class_problems: dict[str, Any], solvers, keep_path: bool =
     symmetric class (``path``, labelled 'fundamental'), every other class a view of its own
     problem at the path's state (``tangent_at_full``).  ``solvers``: a
     :class:`~lce_cli.analysis.path.PathSolvers`."""
-    from lce_cli.solver.stability import WARM_KRYLOV, linear_buckling, lowest_eigenpairs
+    from lce_cli.solver.stability import linear_buckling, lowest_eigenpairs
 
     views: dict[str, Any] = {"fundamental": path} if keep_path else {}
     for label, problem in class_problems.items():
         views[label] = ClassView(path, problem)
 
     def lowest(tangent, mass, shift, start=None):
-        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start,
-                                            krylov=None if start is None else WARM_KRYLOV)
+        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start)
         return float(values[0]), vectors[:, 0]
 
     return PathStability(path, views, lambda x, a, b: solvers.advance(path, x, a, b),

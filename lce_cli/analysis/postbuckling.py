@@ -215,12 +215,7 @@ def lowest_eigenvalue_of(problem, view=None) -> Callable:
     tangent (or of a class ``view``'s pencil at the problem's state), with the shift below
     the reference state's value (computed once), ARPACK started from the last mode
     (:data:`lce_cli.solver.stability.WARM_KRYLOV`)."""
-    from lce_cli.solver.stability import (
-        WARM_KRYLOV,
-        lowest_eigenpairs,
-        stability_mass,
-        stability_tangent,
-    )
+    from lce_cli.solver.stability import lowest_eigenpairs, stability_mass, stability_tangent
 
     view = problem if view is None else view
     reference: dict[str, float] = {}
@@ -234,8 +229,7 @@ def lowest_eigenvalue_of(problem, view=None) -> Callable:
             last["mode"] = vectors[:, 0]
         values, vectors = lowest_eigenpairs(stability_tangent(view, state, s),
                                             stability_mass(view), 1,
-                                            -0.5 * abs(reference["mu"]), start=last["mode"],
-                                            krylov=WARM_KRYLOV)
+                                            -0.5 * abs(reference["mu"]), start=last["mode"])
         last["mode"] = vectors[:, 0]
         return float(values[0]), reference["mu"]
 

@@ -186,7 +186,7 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
         reference = reference_norm(problem, state, load_parameter, residual)
     tolerance = max(atol, rtol * reference)
     solve = None
-    factorized_at = [0]  # the iteration whose tangent ``solve`` factorized
+    factorized_at = 0  # the iteration whose tangent ``solve`` factorized
 
     def fail(reason: str) -> NewtonResult:
         message = (f"Newton failed at load parameter {load_parameter:.6g}: {reason} "
@@ -208,7 +208,7 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
                                              dtype=float))
             except LinearSolverError:
                 velocity = None
-        lag = iterations - factorized_at[0] + 1 if solve is not None else None
+        lag = iterations - factorized_at + 1 if solve is not None else None
         return NewtonResult(state, iterations, residual_norms, converged=True,
                             inertia=counts(), load_velocity=velocity, inertia_lag=lag)
 
@@ -223,7 +223,7 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
         try:
             if solve is None or not (reuse_tangent and contracting):
                 solve = linear.factorize(problem.tangent(state, load_parameter))
-                factorized_at[0] = iteration
+                factorized_at = iteration
             increment = solve(-residual)
         except LinearSolverError as error:
             result = fail(f"tangent not factorizable ({error})")

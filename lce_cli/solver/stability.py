@@ -151,9 +151,10 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
     then raises a :class:`SolverError` (never ARPACK's own exception).
 
     ``start``: a guess of the lowest mode (:func:`start_vector`); ``krylov``: ARPACK's ``ncv``
-    (default SciPy's, 20 for one pair).  Each Lanczos vector is one solve with the
-    factorization, and ARPACK builds all ``ncv`` before its first convergence test: from the
-    previous path point's mode a short space converges in that first pass.
+    (default: ``WARM_KRYLOV`` with a start, else SciPy's, 20 for one pair).  Each Lanczos
+    vector is one solve with the factorization, and ARPACK builds all ``ncv`` before its
+    first convergence test: from the previous path point's mode a short space converges in
+    that first pass.
     """
     stiffness = sp.csr_matrix(stiffness, dtype=float)
     mass = sp.csr_matrix(mass, dtype=float)
@@ -162,6 +163,8 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
         values, vectors = _dense_pencil(stiffness, mass, count)
         return values, _normalize_modes(vectors, mass)
     sigma = _default_shift(stiffness, mass) if shift is None else float(shift)
+    if krylov is None and start is not None:
+        krylov = WARM_KRYLOV
     krylov_space = {} if krylov is None else {"ncv": min(size - 1, max(krylov, 2 * count + 1))}
     for _attempt in range(8):
         try:

@@ -260,7 +260,7 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
     """:func:`lce_cli.analysis.critical.class_stage` with the path's own class label (the
     model without symmetry planes calls its one class ``first_mode``); ``path_label`` None:
     the path's class is not asked."""
-    from lce_cli.solver.stability import WARM_KRYLOV, linear_buckling, lowest_eigenpairs
+    from lce_cli.solver.stability import linear_buckling, lowest_eigenpairs
 
     views = {path_label: path} if path_label is not None else {}
     views.update({label: SubspacePath(path, problem)
@@ -272,8 +272,7 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
     def lowest(tangent, mass, shift, start=None):
         if unsymmetric:
             return lowest_real_eigenpair(tangent, mass, shift, start)
-        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start,
-                                            krylov=None if start is None else WARM_KRYLOV)
+        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start)
         return float(values[0]), vectors[:, 0]
 
     return ScreenedPathStability(
@@ -304,6 +303,8 @@ class ScreenedPathStability(PathStability):
         # every state load control converged to on the way (its cut-back steps): a later
         # solve toward a nearby target starts from the nearest one below it
         self._passed: dict[float, np.ndarray] = {}
+        solve = self._solve
+        self._solve = lambda state, s_from, s_to: solve(state, s_from, s_to, self._keep)
         self._eigen: dict[tuple[str, float], tuple[float, np.ndarray]] = {}
         self.screened: dict[str, str] = {}
         self.linear: dict[str, float] = {}  # the raw linearised predictions
@@ -319,9 +320,7 @@ class ScreenedPathStability(PathStability):
             if nearer:
                 s_from = max(nearer)
                 state = self._passed[s_from]
-            self.solves += 1
-            self._announce("path solve", s_to)
-            self._states[key] = self._solve(state, s_from, s_to, self._keep)
+            self._states[key] = super().advance(state, s_from, s_to)
         return self._states[key]
 
     def _keep(self, step: int, s: float, state, info=None) -> None:
