@@ -9,7 +9,7 @@ from lce_cli.config.errors import CaseError
 from lce_cli.config.loader import deep_merge, load_case, parse_overrides
 from lce_cli.config.schema import CASE_CLASSES, SCENES, Case
 from lce_cli.config.template import case_template
-from lce_cli.config.units import parse_quantity, ureg
+from lce_cli.config.units import parse_quantity, registry
 
 __all__ = [
     "CASE_CLASSES",
@@ -21,5 +21,12 @@ __all__ = [
     "load_case",
     "parse_overrides",
     "parse_quantity",
+    "registry",
     "ureg",
 ]
+
+
+def __getattr__(name: str):
+    if name == "ureg":  # pint's registry, built on first use (lce_cli.config.units)
+        return registry()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

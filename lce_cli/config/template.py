@@ -22,8 +22,8 @@ from lce_cli.config.units import (
     TEMPERATURE_DIFFERENCE,
     QuantityKind,
     clean_float,
+    convert,
     quantity_kind,
-    ureg,
 )
 
 SCENE_TITLES = {
@@ -55,7 +55,7 @@ def _render(value: Any, kind: QuantityKind | None) -> str:
     if isinstance(value, (int, float)) and not isinstance(value, bool):
         if kind is None or kind in (TEMPERATURE, TEMPERATURE_DIFFERENCE):
             return _number(value)
-        magnitude = clean_float(float(ureg.Quantity(value, kind.si_unit).to(kind.display_unit).m))
+        magnitude = clean_float(convert(value, kind.si_unit, kind.display_unit))
         return f"{_number(magnitude)} {kind.display_unit}"
     if isinstance(value, list):
         return "[" + ", ".join(_render(item, None) for item in value) + "]"

@@ -5,8 +5,12 @@ numerical core sees only SI floats (metres, pascals) and temperatures in °C, be
 thermoelastic fit r(T) is written in °C. The conversion happens once, here, in pydantic
 ``BeforeValidator`` functions, so that a wrong unit is reported with the key it was given for.
 
-One module-level pint ``UnitRegistry`` is shared: pint quantities from different registries cannot
-be combined, and building a registry is slow.
+The units case files use (metre and pascal with their usual prefixes, degC and K, N/m^3) are
+read from a table (:data:`COMMON_UNITS`); any other unit goes to pint.  Why: importing pint
+and building its ``UnitRegistry`` takes 0.6 s, more than half of a plane-stress run's
+start-up, for units no built-in case uses; the table's entries are tested against pint.
+The registry (``ureg``) is built on first use and shared: pint quantities from different
+registries cannot be combined.
 """
 
 from __future__ import annotations
@@ -14,13 +18,26 @@ from __future__ import annotations
 import math
 import re
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Annotated, Any
 
-import pint
 from pydantic import BeforeValidator
 from pydantic_core import PydanticCustomError
 
-ureg = pint.UnitRegistry()
+
+@lru_cache(maxsize=1)
+def registry() -> Any:
+    """The one pint ``UnitRegistry`` (built on first use)."""
+    import pint
+
+    return pint.UnitRegistry()
+
+
+def __getattr__(name: str) -> Any:
+    if name == "ureg":  # the module's old public name, kept working
+        return registry()
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
 
 # A number, then (with or without a space) the unit. Splitting ourselves rather than letting pint
 # parse "52.4 degC" as 52.4 * degC avoids pint's ambiguous-offset-unit error for temperatures.
@@ -54,7 +71,7 @@ class QuantityKind:
 
     @property
     def dimensionality(self) -> Any:
-        return ureg.Unit(self.si_unit).dimensionality
+        return registry().Unit(self.si_unit).dimensionality
 
 
 LENGTH = QuantityKind("length", "m", "mm", "1 mm")
@@ -79,12 +96,58 @@ _NAMED_DIMENSIONS = {
 }
 
 
+# unit text -> (dimension name as in _NAMED_DIMENSIONS, factor to SI, offset): SI value =
+# number * factor + offset (temperatures in K).  Exact spellings, as pint reads them.
+_PREFIXED = {"": 1.0, "k": 1e3, "M": 1e6, "G": 1e9, "c": 1e-2, "m": 1e-3, "u": 1e-6,
+             "µ": 1e-6, "μ": 1e-6, "n": 1e-9}
+COMMON_UNITS: dict[str, tuple[str, float, float]] = {
+    **{f"{prefix}m": ("length", factor, 0.0) for prefix, factor in _PREFIXED.items()
+       if prefix not in ("k", "M", "G")},
+    **{f"{prefix}Pa": ("pressure", factor, 0.0) for prefix, factor in _PREFIXED.items()
+       if prefix in ("", "k", "M", "G")},
+    "K": ("temperature", 1.0, 0.0),
+    "kelvin": ("temperature", 1.0, 0.0),
+    "degC": ("temperature", 1.0, 273.15),
+    "°C": ("temperature", 1.0, 273.15),
+    "celsius": ("temperature", 1.0, 273.15),
+    "delta_degC": ("temperature", 1.0, 0.0),
+    "N/m^3": ("stiffness per volume", 1.0, 0.0),
+    "N/m**3": ("stiffness per volume", 1.0, 0.0),
+}
+# a kind's SI unit as (dimension name, offset of the SI value: degC is K - 273.15)
+_SI_OF_KIND = {"m": ("length", 0.0), "Pa": ("pressure", 0.0), "degC": ("temperature", 273.15),
+               "K": ("temperature", 0.0), "N/m^3": ("stiffness per volume", 0.0)}
+
+
+def _from_table(number: float, unit_text: str, kind: QuantityKind) -> float | str | None:
+    """``number unit_text`` in ``kind.si_unit`` by the table: the value, the dimension name
+    found if it is another kind's, or None where the table does not know the unit (or the
+    kind's unit)."""
+    entry, target = COMMON_UNITS.get(unit_text), _SI_OF_KIND.get(kind.si_unit)
+    if entry is None or target is None or (unit_text == "delta_degC"
+                                           and kind is not TEMPERATURE_DIFFERENCE):
+        return None
+    dimension, factor, offset = entry
+    if dimension != target[0]:
+        return dimension
+    return number * factor + (offset - target[1])
+
+
+def convert(value: float, unit: str, to: str) -> float:
+    """``value`` in ``unit`` expressed in ``to`` (by the table where it knows both as units
+    of one dimension without offset, else by pint)."""
+    source, target = COMMON_UNITS.get(unit), COMMON_UNITS.get(to)
+    if source and target and source[0] == target[0] and source[2] == target[2] == 0.0:
+        return value * source[1] / target[1]
+    return float(registry().Quantity(value, unit).to(to).magnitude)
+
+
 def describe_dimension(dimensionality: Any) -> str:
     """A plain-words name for a pint dimensionality ("length", "pressure", ...)."""
     if not dimensionality:
         return "no unit (a plain number)"
     for name, unit in _NAMED_DIMENSIONS.items():
-        if ureg.Unit(unit).dimensionality == dimensionality:
+        if registry().Unit(unit).dimensionality == dimensionality:
             return name
     return str(dimensionality)
 
@@ -136,8 +199,16 @@ def parse_quantity(value: Any, kind: QuantityKind) -> float:
         return number
     if kind is TEMPERATURE_DIFFERENCE:
         unit_text = _DELTA_TEMPERATURE_UNITS.get(unit_text.lower(), unit_text)
+    known = _from_table(number, unit_text, kind)
+    if isinstance(known, str):
+        raise _fail(f"{value!r} has units of {known}, {expected}")
+    if known is not None:
+        if not math.isfinite(known):
+            raise _fail(f"{value!r} is beyond the largest number (1.8e308) in "
+                        f"{kind.si_unit}; {expected}")
+        return clean_float(known)
     try:
-        quantity = ureg.Quantity(number, unit_text)
+        quantity = registry().Quantity(number, unit_text)
     except Exception:  # pint raises several unrelated types for unknown or malformed units
         raise _fail(f"{value!r}: unknown unit {unit_text!r}; {expected}") from None
     if quantity.dimensionality != kind.dimensionality:

@@ -35,6 +35,7 @@ is added into a CSR pattern computed once (``bincount`` into a fixed index map).
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -193,6 +194,8 @@ class MixedAssembler:
         self.local_dofs = np.vstack([u_dofs, p_dofs])  # (nl, e)
         # full-state index of the element-local displacements (a, i, e), gathered per chunk
         self._u_index = dim * self.node_dofs[:, None, :] + np.arange(dim)[None, :, None]
+        self._matrix_cache: list[tuple[bytes, np.ndarray]] = []
+        self.matrix_cache_hits = 0
 
     # ------------------------------------------------------------------ helpers
     @property
@@ -369,7 +372,40 @@ class MixedAssembler:
                 local[self.n_local_nodes * d :, elements] = f_p
         return np.bincount(self.local_dofs.ravel(), weights=local.ravel(), minlength=self.size)
 
+    # The last element-matrix sets, by the digest of (state, fields).  Why: the problems of a
+    # model's parity classes share this assembler and differ only in constraints, and their
+    # tangents are asked for at the same state one after another (every class's eigen-solve at
+    # a path point, the linearised buckling of each class about the reference state, the class
+    # watch at every converged step): one evaluation serves them all.  Two entries (a tangent
+    # and its finite-difference neighbour); a set above the byte limit is not kept.
+    MATRIX_CACHE_ENTRIES = 2
+    MATRIX_CACHE_BYTES = 1 << 29
+
+    @staticmethod
+    def _digest(full_state: np.ndarray, fields: ElementFields) -> bytes:
+        digest = hashlib.blake2b(digest_size=20)
+        for array in (full_state, fields.shear_modulus, fields.inv_bulk, fields.eigen_stretch):
+            array = np.ascontiguousarray(array, dtype=float)
+            digest.update(repr(array.shape).encode())
+            digest.update(array.data)
+        return digest.digest()
+
     def element_matrices(self, full_state: np.ndarray, fields: ElementFields) -> np.ndarray:
+        """Element tangents (e, nl, nl) as :meth:`_element_matrices`, read-only, the last
+        ones kept (``MATRIX_CACHE_ENTRIES``) for problems that ask at the same state."""
+        key = self._digest(full_state, fields)
+        for cached_key, matrices in self._matrix_cache:
+            if cached_key == key:
+                self.matrix_cache_hits += 1
+                return matrices
+        matrices = self._element_matrices(full_state, fields)
+        matrices.flags.writeable = False
+        if matrices.nbytes <= self.MATRIX_CACHE_BYTES:
+            self._matrix_cache = [(key, matrices)] + self._matrix_cache[
+                : self.MATRIX_CACHE_ENTRIES - 1]
+        return matrices
+
+    def _element_matrices(self, full_state: np.ndarray, fields: ElementFields) -> np.ndarray:
         """Element tangents (e, nl, nl), in the ordering of ``local_dofs``.
 
         K[a i, b k] = sum_q grad[a, J] A[i J k L] dx grad[b, L] as two batched matmuls with the

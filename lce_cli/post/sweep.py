@@ -32,9 +32,9 @@ def _number(value: Any) -> float | None:
 def _to_display(values: list[float], unit: str | None, display: str | None) -> list[float]:
     if not unit or not display or unit == display:
         return values
-    from lce_cli.config.units import ureg
+    from lce_cli.config.units import convert
 
-    factor = ureg.Quantity(1.0, unit).to(display).magnitude  # SI -> display is linear here
+    factor = convert(1.0, unit, display)  # SI -> display is linear here
     return [value * factor for value in values]
 
 

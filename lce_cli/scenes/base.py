@@ -54,13 +54,26 @@ def thermal_load(case, director=None) -> ThermalLoad:
     )
 
 
-def output_mesh(mesh) -> tuple[np.ndarray, np.ndarray, str]:
-    """Points, cells (VTK node order) and cell type of the linear mesh, via meshio."""
-    from skfem.io.meshio import to_meshio
+# skfem's linear hexahedron numbers its vertices otherwise than VTK (skfem.io.meshio's
+# HEX_MAPPING[:8]); the other linear cells share VTK's order
+_VTK_CELLS = {"MeshTri1": ("triangle", None), "MeshQuad1": ("quad", None),
+              "MeshTet1": ("tetra", None), "MeshHex1": ("hexahedron", [0, 3, 6, 2, 1, 5, 7, 4])}
 
-    converted = to_meshio(mesh)
-    block = converted.cells[0]
-    return converted.points, block.data, block.type
+
+def output_mesh(mesh) -> tuple[np.ndarray, np.ndarray, str]:
+    """Points, cells (VTK node order) and cell type of the linear mesh, as skfem's
+    ``to_meshio`` gives them (tested against it), without importing meshio (0.1-0.2 s of a
+    run's start-up) for the common cells."""
+    known = _VTK_CELLS.get(type(mesh).__name__)
+    if known is None:
+        from skfem.io.meshio import to_meshio
+
+        converted = to_meshio(mesh)
+        block = converted.cells[0]
+        return converted.points, block.data, block.type
+    cell_type, order = known
+    cells = mesh.t if order is None else mesh.t[order]
+    return np.ascontiguousarray(mesh.p.T), np.ascontiguousarray(cells.T), cell_type
 
 
 def dofs_at(problem: FEProblem, predicate: Callable[[np.ndarray], np.ndarray],

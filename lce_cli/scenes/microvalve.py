@@ -40,7 +40,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.optimize import brentq
 from skfem import MeshHex, MeshQuad
 
 from lce_cli.analysis.checks import Checks, postbuckling_checks
@@ -74,6 +73,7 @@ from lce_cli.scenes.base import (
     thermal_load,
 )
 from lce_cli.solver.errors import StepTooSmallError
+from lce_cli.solver.roots import root_in
 
 # observed convergence order of T_critical on graded 3D meshes (2.31 measured by `make study`;
 # 0.89 on uniform meshes, see docs/microvalve_study.md): turns a two-mesh difference into an
@@ -233,7 +233,7 @@ def euler_critical_temperature(case, load=None, direction: str = "midwidth",
 
     if not excess(0.0) < 0.0 < excess(1.0):
         return math.nan
-    return load.temperature_at(brentq(excess, 0.0, 1.0, xtol=1e-14))
+    return load.temperature_at(root_in(excess, 0.0, 1.0))
 
 
 def elastica_deflection(case, load, load_parameter: float, strain_critical: float) -> float:
@@ -840,6 +840,6 @@ def references(case, load, quantities: dict, post: PostBuckling, sides) -> dict[
         eps_touch = post.strain_critical + (
             math.pi * case.contact.gap / (2 * case.geometry.length)) ** 2
         if axial_strain(load, 0.0) < eps_touch < axial_strain(load, 1.0):
-            s_touch = brentq(lambda s: axial_strain(load, s) - eps_touch, 0.0, 1.0)
+            s_touch = root_in(lambda s: axial_strain(load, s) - eps_touch, 0.0, 1.0)
             reference["T_first_contact"] = load.temperature_at(s_touch)
     return reference

@@ -60,3 +60,15 @@ def locate_crossing(evaluate: Callable[[float, Any], tuple[float, Any]],
     return min(ends, key=lambda point: abs(point[1]))
 
 
+
+
+def root_in(function: Callable[[float], float], low: float, high: float,
+            tolerance: float = 1e-14) -> float:
+    """The root of a cheap smooth scalar function with a sign change on [low, high], by the
+    same Illinois steps (:func:`locate_crossing`): the scenes' analytic references (Euler
+    temperatures, first touch) need no more, and ``scipy.optimize.brentq`` would cost a run
+    0.2 s of imports."""
+    s, _, _ = locate_crossing(lambda s, _start: (function(s), None),
+                              (low, function(low), None), (high, function(high), None),
+                              tolerance, max_evaluations=200)
+    return float(s)

@@ -2,7 +2,8 @@
 
 Why: `lce --version`, `lce check` and `lce init` are what a user types first and what scripts
 call per case; scikit-fem, SciPy's sparse solvers and matplotlib cost most of a second of
-imports that these commands never use.  Each command runs in a fresh interpreter, which
+imports that these commands never use; pint (0.6 s with its registry) is needed only for a
+unit outside lce_cli.config.units' table.  Each command runs in a fresh interpreter, which
 reports the heavy modules present when it exits.
 """
 
@@ -17,7 +18,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 HEAVY = ("skfem", "scipy.sparse", "scipy.sparse.linalg", "matplotlib", "h5py", "pypardiso",
-         "lce_cli.solver", "lce_cli.scenes")
+         "lce_cli.solver", "lce_cli.scenes", "pint")
 PROBE = """
 import atexit, json, sys
 atexit.register(lambda: print("MODULES " + json.dumps(

@@ -156,3 +156,15 @@ def test_a_first_update_may_jump():
     Newton pushes into it)."""
     result = newton(Kinked(), np.array([0.01]), 0.0, atol=1e-8)
     assert result.converged and result.iterations == 2 and abs(result.state[0]) < 1e-8
+
+
+def test_root_in_finds_the_sign_change_to_the_tolerance():
+    """The scenes' analytic references (Euler temperatures) use root_in instead of brentq;
+    its roots against closed forms."""
+    import math
+
+    from lce_cli.solver.roots import root_in
+
+    assert abs(root_in(math.cos, 0.0, 3.0) - math.pi / 2) < 1e-13
+    assert abs(root_in(lambda x: x**3 - 2.0, 0.0, 2.0) - 2.0 ** (1 / 3)) < 1e-13
+    assert abs(root_in(lambda s: math.exp(s) - 1.5, -1.0, 1.0) - math.log(1.5)) < 1e-13
