@@ -315,7 +315,8 @@ class ClassWatch:
     (``class_problems``: the model's problems of the other classes, on the same mesh, walls
     included).  The first change in a class is located at once on its lowest eigenvalue
     (``newton(guess, s)``, to ``tolerance`` in s), so the watch's state is a few numbers that a
-    checkpoint can hold (:meth:`state`, :meth:`restore`).
+    checkpoint can hold (:meth:`state`, :meth:`restore`).  A change bracketed above a crossing
+    already located cannot be the first one; its bracket is kept (``later``), not located.
     """
 
     OWN = "post-buckling model"  # the followed problem's own view
@@ -333,6 +334,8 @@ class ClassWatch:
             lambda x, s, v=view: stability_tangent(v, x, s), inertia)
             for label, view in self.views.items()}
         self.located: dict[str, float] = {}  # class -> load parameter of its crossing
+        # class -> (s_a, s_b]: a crossing bracketed after one already located (not located)
+        self.later: dict[str, tuple[float, float]] = {}
 
     def __call__(self, s: float, state: np.ndarray, info: dict | None = None) -> float:
         """Negative directions summed over the classes (NaN without an LDL^T).  ``info``: the
@@ -345,9 +348,17 @@ class ClassWatch:
                 counts.append(watch(s, state, info.get("inertia"), info.get("inertia_lag")))
             else:
                 counts.append(watch(s, state))
-            if watch.bracket is not None and label not in self.located:
-                found = self._locate(label, watch)
-                self.located[label] = found[0] if found is not None else s
+            if (watch.bracket is not None and label not in self.located
+                    and label not in self.later):
+                low, high = watch.bracket[0][0], watch.bracket[1][0]
+                if self.located and min(self.located.values()) <= low:
+                    # this class crosses inside (low, high], after a crossing already
+                    # located: it cannot be the first, and locating it (Newton solves in
+                    # contact) cost 16 of the 3D valve's 63 s
+                    self.later[label] = (float(low), float(high))
+                else:
+                    found = self._locate(label, watch)
+                    self.located[label] = found[0] if found is not None else s
                 watch.bracket = "located"  # the bracket's states are no longer needed
         known = [c for c in counts if c is not None]
         return float(sum(known)) if known else math.nan
@@ -373,13 +384,15 @@ class ClassWatch:
     def state(self) -> dict:
         """What a checkpoint keeps: per class the reference count, the counts so far and the
         located crossing."""
-        return {"located": dict(self.located), "classes": {
+        return {"located": dict(self.located),
+                "later": {k: list(v) for k, v in self.later.items()}, "classes": {
             label: {"reference": w.reference, "counts": [[float(a), b] for a, b in w.counts]}
             for label, w in self.watches.items()}}
 
     def restore(self, data: dict, s: float, state: np.ndarray) -> None:
         """Continue from a checkpoint taken at (s, state) after the watch's last step."""
         self.located = {k: float(v) for k, v in data.get("located", {}).items()}
+        self.later = {k: (float(v[0]), float(v[1])) for k, v in data.get("later", {}).items()}
         for label, saved in data.get("classes", {}).items():
             watch = self.watches.get(label)
             if watch is None:
@@ -388,5 +401,5 @@ class ClassWatch:
             watch.counts = [(a, b) for a, b in saved["counts"]]
             last = watch.counts[-1][1] if watch.counts else None
             watch._previous = (s, np.array(state, copy=True), last)
-            if label in self.located:
+            if label in self.located or label in self.later:
                 watch.bracket = "located"
