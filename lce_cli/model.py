@@ -130,6 +130,22 @@ class _ReducedPattern:
         np.cumsum(np.bincount(unique // n_free, minlength=n_free), out=self.indptr[1:])
         self.n_free, self.nnz = n_free, nnz
         self._scaled_slots = self._slot_scale = None
+        self._keys = unique  # row * n_free + column of every stored entry, ascending
+
+    def add_entries(self, matrix: sp.csr_matrix, rows: np.ndarray, cols: np.ndarray,
+                    values: np.ndarray) -> sp.csr_matrix | None:
+        """``matrix`` (assembled on this pattern) plus the entries (rows, cols, values) added
+        into its data, or None if one lies outside the pattern.  Why not ``matrix + coo``:
+        SciPy's sum drops the entries that cancel, so every contact state gave the tangent
+        another pattern (47 of the 3D valve's 71 Newton factorizations and 72 of its 100
+        class counts missed the pattern cache, 3.4 s of pattern matching)."""
+        keys = rows.astype(np.int64) * self.n_free + cols
+        positions = np.searchsorted(self._keys, keys)
+        if positions.size and (positions.max() >= self.nnz
+                               or np.any(self._keys[positions] != keys)):
+            return None
+        data = matrix.data + np.bincount(positions, weights=values, minlength=self.nnz)
+        return sp.csr_matrix((data, self.indices, self.indptr), shape=matrix.shape)
 
     def set_scaling(self, scale: np.ndarray) -> None:
         """Symmetric diagonal scaling D K D applied on every assembly (only the entries whose
@@ -316,17 +332,30 @@ class FEProblem:
         for term in self.extra_terms:
             coo = term.tangent(full[: self._n_u], load_parameter)
             if coo is not None:
-                matrix = matrix + self._reduce_coo(*coo)
+                matrix = self._add_coo(matrix, *coo)
         self.timing["assembly"] += time.perf_counter() - start
         self.timing["tangents"] += 1
         return matrix
 
-    def _reduce_coo(self, rows, cols, values) -> sp.csr_matrix:
+    def _reduced_entries(self, rows, cols, values):
+        """Full-dof matrix entries as (rows, cols, values) on the free unknowns, scaled."""
         r, c = self.mapping[rows], self.mapping[cols]
         keep = (r >= 0) & (c >= 0)
         r, c = r[keep], c[keep]
-        scaled = values[keep] * self.scale[r] * self.scale[c]
+        return r, c, values[keep] * self.scale[r] * self.scale[c]
+
+    def _reduce_coo(self, rows, cols, values) -> sp.csr_matrix:
+        r, c, scaled = self._reduced_entries(rows, cols, values)
         return sp.csr_matrix((scaled, (r, c)), shape=(self.size,) * 2)
+
+    def _add_coo(self, matrix: sp.csr_matrix, rows, cols, values) -> sp.csr_matrix:
+        """``matrix`` plus a term's full-dof entries, reduced to the free unknowns: in the
+        tangent's own pattern where they fit (:meth:`_ReducedPattern.add_entries`)."""
+        r, c, scaled = self._reduced_entries(rows, cols, values)
+        added = self._pattern.add_entries(matrix, r, c, scaled)
+        if added is not None:
+            return added
+        return matrix + sp.csr_matrix((scaled, (r, c)), shape=(self.size,) * 2)
 
     def load_derivative(self, state: np.ndarray, load_parameter: float) -> np.ndarray:
         """dR/ds by a central difference in s (R is smooth in s: the load is linear in r)."""
