@@ -376,9 +376,10 @@ class MixedAssembler:
     # model's parity classes share this assembler and differ only in constraints, and their
     # tangents are asked for at the same state one after another (every class's eigen-solve at
     # a path point, the linearised buckling of each class about the reference state, the class
-    # watch at every converged step): one evaluation serves them all.  Two entries (a tangent
-    # and its finite-difference neighbour); a set above the byte limit is not kept.
-    MATRIX_CACHE_ENTRIES = 2
+    # watch at every converged step): one evaluation serves them all.  Three entries (a state
+    # and its two finite-difference neighbours of linearised buckling, asked for class after
+    # class), at most ``MATRIX_CACHE_BYTES`` in all.
+    MATRIX_CACHE_ENTRIES = 3
     MATRIX_CACHE_BYTES = 1 << 29
 
     @staticmethod
@@ -400,9 +401,13 @@ class MixedAssembler:
                 return matrices
         matrices = self._element_matrices(full_state, fields)
         matrices.flags.writeable = False
-        if matrices.nbytes <= self.MATRIX_CACHE_BYTES:
-            self._matrix_cache = [(key, matrices)] + self._matrix_cache[
-                : self.MATRIX_CACHE_ENTRIES - 1]
+        kept, total = [(key, matrices)], matrices.nbytes
+        for entry in self._matrix_cache[: self.MATRIX_CACHE_ENTRIES - 1]:
+            total += entry[1].nbytes
+            if total > self.MATRIX_CACHE_BYTES:
+                break
+            kept.append(entry)
+        self._matrix_cache = kept if matrices.nbytes <= self.MATRIX_CACHE_BYTES else []
         return matrices
 
     def _element_matrices(self, full_state: np.ndarray, fields: ElementFields) -> np.ndarray:

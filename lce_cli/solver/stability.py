@@ -33,9 +33,12 @@ onto a mode so callers can detect an unintended drift into it.
 
 from __future__ import annotations
 
+import hashlib
 import logging
 import math
-from collections.abc import Sequence
+import zlib
+from collections import OrderedDict
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -108,6 +111,43 @@ def _dense_pencil(stiffness, mass, count: int) -> tuple[np.ndarray, np.ndarray]:
     return values[order], vectors[:, order]
 
 
+# (id of M, K's size, nnz and index checksums) -> positions of M's entries in K's pattern
+_MASS_POSITIONS: OrderedDict = OrderedDict()
+
+
+def shifted_pencil(stiffness: sp.csr_matrix, mass: sp.csr_matrix, sigma: float
+                   ) -> sp.csr_matrix:
+    """K - sigma M on K's own pattern where M's entries all lie in it (else SciPy's
+    difference).  Why: SciPy's difference drops the entries that come out zero, K's explicit
+    zeros among them, so the shifted matrix's pattern changed with the values and each class
+    of the 3D valve earned a second symbolic analysis (16 analyses for 8 patterns)."""
+    if sigma == 0.0:
+        return stiffness
+    key = (id(mass), stiffness.shape[0], stiffness.nnz, mass.nnz,
+           zlib.crc32(memoryview(np.ascontiguousarray(stiffness.indices))),
+           zlib.crc32(memoryview(np.ascontiguousarray(stiffness.indptr))))
+    positions = _MASS_POSITIONS.get(key)
+    if positions is None:
+        n = stiffness.shape[0]
+        stiffness.sort_indices()
+        k_keys = (np.repeat(np.arange(n, dtype=np.int64), np.diff(stiffness.indptr)) * n
+                  + stiffness.indices)
+        m = mass.tocoo()
+        m_keys = m.row.astype(np.int64) * n + m.col
+        positions = np.searchsorted(k_keys, m_keys)
+        inside = positions < k_keys.size
+        if not (np.all(inside) and np.array_equal(k_keys[positions], m_keys)):
+            return stiffness - sigma * mass
+        positions = (positions, m.data.copy(), mass)  # mass kept: its id stays its own
+        _MASS_POSITIONS[key] = positions
+        while len(_MASS_POSITIONS) > 8:  # a model's parity classes: one mass each
+            _MASS_POSITIONS.popitem(last=False)
+    index, values, _ = positions
+    data = stiffness.data.copy()
+    data[index] -= sigma * values  # one entry each: M's pattern has no duplicates
+    return sp.csr_matrix((data, stiffness.indices, stiffness.indptr), shape=stiffness.shape)
+
+
 def start_vector(size: int, start: np.ndarray | None = None) -> np.ndarray:
     """ARPACK's starting vector: the uniform vector, or ``start`` (the mode of a nearby state,
     e.g. the previous point of a path) with a 1 % uniform part, so no eigenvector is
@@ -168,7 +208,7 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
     krylov_space = {} if krylov is None else {"ncv": min(size - 1, max(krylov, 2 * count + 1))}
     for _attempt in range(8):
         try:
-            solve = linear.factorize(stiffness - sigma * mass)
+            solve = linear.factorize(shifted_pencil(stiffness, mass, sigma))
         except LinearSolverError:
             # the shift hit an eigenvalue: nudge it down (relative to the matrix scale at 0)
             scale = abs(stiffness.diagonal()).max() / max(abs(mass.diagonal()).max(), 1e-300)
@@ -486,16 +526,26 @@ def geometric_stiffness(problem, state: np.ndarray, load_parameter: float,
     return _geometric_stiffness(problem, state, load_parameter, step, scheme)[:4]
 
 
-def _geometric_stiffness(problem, state: np.ndarray, load_parameter: float,
-                         step: float | None, scheme: str):
-    """:func:`geometric_stiffness` and the factorization of K0, or None where the stability
-    tangent differs from the problem's (a block, a symmetric part)."""
+def prestress_increment(problem, state: np.ndarray, load_parameter: float):
+    """(du1 = -K0^{-1} dR/ds with the problem's own tangent K0, K0, its factorization)."""
     load_derivative = np.asarray(problem.load_derivative(state, load_parameter), dtype=float)
     tangent = sp.csr_matrix(problem.tangent(state, load_parameter), dtype=float)
     factorization = linear.factorize(tangent)
-    prestress = factorization(-load_derivative)
+    return factorization(-load_derivative), tangent, factorization
+
+
+def _geometric_stiffness(problem, state: np.ndarray, load_parameter: float,
+                         step: float | None, scheme: str, prestress: np.ndarray | None = None):
+    """:func:`geometric_stiffness` and the factorization of K0, or None where the stability
+    tangent differs from the problem's (a block, a symmetric part) or ``prestress`` (du1,
+    known already) was given."""
+    if prestress is None:
+        prestress, tangent, factorization = prestress_increment(problem, state, load_parameter)
+    else:
+        tangent = factorization = None
     tangent0 = sp.csr_matrix(stability_tangent(problem, state, load_parameter), dtype=float)
-    same = tangent0.shape == tangent.shape and (tangent0 - tangent).count_nonzero() == 0
+    same = tangent is not None and tangent0.shape == tangent.shape and (
+        tangent0 - tangent).count_nonzero() == 0
     scale = max(1.0, abs(load_parameter))
     eps64 = np.finfo(float).eps
     if scheme == "central":
@@ -520,7 +570,7 @@ def _positive_real(inverse_values: np.ndarray) -> np.ndarray:
 
 def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: int = 1, *,
                     step: float | None = None, scheme: str = "central",
-                    mass=None) -> LinearBuckling:
+                    mass=None, prestress: np.ndarray | None = None) -> LinearBuckling:
     """Linearised buckling about ``(state, load_parameter)`` (ABAQUS *BUCKLE analogue).
 
     Solves ``(K0 + mu K_sigma) v = 0`` for the smallest positive mu (:func:`geometric_stiffness`
@@ -533,11 +583,14 @@ def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: in
     (the form ``K_sigma v = (-1/mu) K0 v``) is solved by non-symmetric ARPACK with the factorized
     K0: the largest |1/mu| are the smallest |mu|; positive real ones are kept. Multiplier and
     prestress-free directions give 1/mu = 0 and never appear. Modes are M-normalized.
+    ``prestress``: du1 (:func:`prestress_increment`) where the caller knows it: the class
+    views of one path share the path's tangent, so their du1 is one solve
+    (:func:`views_buckling`).
     Returns :class:`LinearBuckling`; raises :class:`SolverError` if no positive mu is found.
     """
     mass = stability_mass(problem) if mass is None else mass
     tangent0, k_sigma, _, eps, solve = _geometric_stiffness(problem, state, load_parameter,
-                                                             step, scheme)
+                                                             step, scheme, prestress)
     size = tangent0.shape[0]
     if solve is None:
         solve = linear.factorize(tangent0)
@@ -572,6 +625,29 @@ def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: in
     return LinearBuckling(load_parameter=float(load_parameter + multipliers[0]),
                           multiplier=float(multipliers[0]), mode=modes[:, 0],
                           multipliers=multipliers, modes=modes, step=eps)
+
+
+def views_buckling() -> Callable:
+    """``predict(view, state, s) -> LinearBuckling`` for the class views of one path: each
+    view's tangent and load derivative are the path's, so the prestress increment du1 is
+    solved once per (state, s) and shared (on the 3D valve: one tangent, one factorization
+    and two residuals instead of eight of each)."""
+    memo: dict[tuple, np.ndarray] = {}
+
+    def owner(method) -> int:  # the problem a (bound) method belongs to
+        return id(getattr(method, "__self__", method))
+
+    def predict(view, state: np.ndarray, load_parameter: float) -> LinearBuckling:
+        state = np.asarray(state, dtype=float)
+        key = (owner(view.tangent), owner(view.load_derivative), float(load_parameter),
+               state.shape,
+               hashlib.blake2b(np.ascontiguousarray(state).data, digest_size=16).digest())
+        if key not in memo:
+            memo.clear()
+            memo[key] = prestress_increment(view, state, load_parameter)[0]
+        return linear_buckling(view, state, load_parameter, prestress=memo[key])
+
+    return predict
 
 
 def drift_check(state: np.ndarray, mode: np.ndarray, mass=None, *,

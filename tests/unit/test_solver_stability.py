@@ -229,3 +229,41 @@ def test_slicing_finds_the_mode_far_below_that_shift_invert_at_zero_misses():
     residual = K @ vectors[:, 0] - values[0] * (M @ vectors[:, 0])
     assert np.linalg.norm(residual) <= 1e-6 * abs(values[0]) * np.linalg.norm(vectors[:n_u, 0])
     assert linear.inertia(K)[1] == reference + 1
+
+
+def test_shifted_pencil_keeps_the_stiffness_pattern_and_values():
+    """K - sigma M on K's pattern (explicit zeros kept) equals SciPy's difference."""
+    stiffness, mass, _ = random_saddle_point(40, 6, seed=3)
+    K = sp.csr_matrix(stiffness)
+    K.data[::7] = 0.0  # explicit zeros, which SciPy's difference would drop
+    M = sp.csr_matrix(mass)
+    shifted = stability.shifted_pencil(K, M, -2.5)
+    np.testing.assert_array_equal(shifted.indices, K.indices)
+    np.testing.assert_array_equal(shifted.indptr, K.indptr)
+    np.testing.assert_allclose(shifted.toarray(), (K - (-2.5) * M).toarray(), rtol=0, atol=1e-14)
+    again = stability.shifted_pencil(K, M, 1.5)  # the cached positions, another shift
+    np.testing.assert_allclose(again.toarray(), (K - 1.5 * M).toarray(), rtol=0, atol=1e-14)
+    outside = sp.csr_matrix(np.eye(K.shape[0]) + np.eye(K.shape[0], k=K.shape[0] - 1))
+    sparse_k = sp.csr_matrix(np.diag(np.arange(1.0, K.shape[0] + 1)))
+    np.testing.assert_allclose(stability.shifted_pencil(sparse_k, outside, 2.0).toarray(),
+                               (sparse_k - 2.0 * outside).toarray())  # M outside K: difference
+
+
+def test_views_buckling_shares_the_prestress_and_gives_the_same_load():
+    """The class views of one path share its tangent: one prestress solve, the same loads."""
+    column = EulerColumn(70)
+    state = np.zeros(column.size)
+    calls = []
+    original = column.load_derivative
+
+    def counted(x, s):
+        calls.append(s)
+        return original(x, s)
+
+    column.load_derivative = counted
+    predict = stability.views_buckling()
+    first = predict(column, state, 0.0).load_parameter
+    second = predict(column, state, 0.0).load_parameter
+    assert len(calls) == 1
+    assert first == second == pytest.approx(stability.linear_buckling(column, state, 0.0)
+                                            .load_parameter, rel=1e-12)

@@ -260,7 +260,7 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
     """:func:`lce_cli.analysis.critical.class_stage` with the path's own class label (the
     model without symmetry planes calls its one class ``first_mode``); ``path_label`` None:
     the path's class is not asked."""
-    from lce_cli.solver.stability import linear_buckling, lowest_eigenpairs
+    from lce_cli.solver.stability import lowest_eigenpairs, views_buckling
 
     views = {path_label: path} if path_label is not None else {}
     views.update({label: SubspacePath(path, problem)
@@ -275,10 +275,11 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
         values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start)
         return float(values[0]), vectors[:, 0]
 
+    predict = views_buckling()  # the views share the path's prestress increment
     return ScreenedPathStability(
         path, views, lambda x, a, b, keep=None: solvers.advance(path, x, a, b, callback=keep),
         lambda x, s: solvers.newton(path, x, s, max_iterations=CORRECTOR_ITERATIONS), lowest,
-        lambda view, x, s: linear_buckling(view, x, s).load_parameter, step=solvers.step)
+        lambda view, x, s: predict(view, x, s).load_parameter, step=solvers.step)
 
 
 class ScreenedPathStability(PathStability):
