@@ -147,6 +147,37 @@ class _ReducedPattern:
         data = matrix.data + np.bincount(positions, weights=values, minlength=self.nnz)
         return sp.csr_matrix((data, self.indices, self.indptr), shape=matrix.shape)
 
+    @classmethod
+    def for_problem(cls, assembler, mapping: np.ndarray, n_free: int) -> _ReducedPattern:
+        """The pattern of a problem on ``assembler``: restricted from the assembler's
+        unconstrained pattern (built once, kept on it) where ``mapping`` numbers the free dofs
+        in order without ties, else built from the element dofs.  Why: the parity classes of
+        a model are eight problems on one assembler, and building each pattern by its own
+        sort took 65 ms of the 3D valve's critical stage each."""
+        free = mapping[mapping >= 0]
+        if free.size and not np.all(np.diff(free) > 0):  # periodic ties: entries merge
+            return cls(assembler.local_dofs, mapping, n_free)
+        full = assembler._unconstrained_pattern
+        if full is None:
+            full = cls(assembler.local_dofs, np.arange(assembler.size), assembler.size)
+            assembler._unconstrained_pattern = full
+        rows = mapping[full._keys // full.n_free]
+        cols = mapping[full._keys % full.n_free]
+        keep = np.flatnonzero((rows >= 0) & (cols >= 0))
+        rows, cols = rows[keep], cols[keep]
+        pattern = cls.__new__(cls)
+        nnz = keep.size
+        lookup = np.full(full.nnz + 1, nnz, dtype=np.intp)  # the full dump slot -> the dump
+        lookup[keep] = np.arange(nnz)
+        pattern.slot = lookup[full.slot]
+        pattern.indices = cols.astype(np.int32)
+        pattern.indptr = np.zeros(n_free + 1, dtype=np.int64)
+        np.cumsum(np.bincount(rows, minlength=n_free), out=pattern.indptr[1:])
+        pattern.n_free, pattern.nnz = n_free, nnz
+        pattern._scaled_slots = pattern._slot_scale = None
+        pattern._keys = rows.astype(np.int64) * n_free + cols
+        return pattern
+
     def set_scaling(self, scale: np.ndarray) -> None:
         """Symmetric diagonal scaling D K D applied on every assembly (only the entries whose
         factor differs from 1 are touched: the pressure rows and columns)."""
@@ -186,7 +217,7 @@ class FEProblem:
         self.mapping = np.concatenate([u_map, p_map])
         self.size = n_free_u + assembler.n_p
         self.n_free_displacement = n_free_u
-        self._pattern = _ReducedPattern(assembler.local_dofs, self.mapping, self.size)
+        self._pattern = _ReducedPattern.for_problem(assembler, self.mapping, self.size)
         self._mapped = np.flatnonzero(self.mapping >= 0)
         ne = assembler.n_elements
         self._mu = np.zeros(ne)
@@ -367,9 +398,11 @@ class FEProblem:
     def mass(self) -> sp.csr_matrix:
         """Consistent L2 mass on the free displacements, zero on the pressures."""
         if self._mass is None:
-            scalar = asm(BilinearForm(lambda u, v, w: u * v), self.assembler.mass_basis())
-            dim = self.assembler.dim
-            vector_mass = sp.kron(scalar, sp.eye(dim)).tocoo()
+            vector_mass = self.assembler._vector_mass
+            if vector_mass is None:  # one assembly per assembler: its problems share it
+                scalar = asm(BilinearForm(lambda u, v, w: u * v), self.assembler.mass_basis())
+                vector_mass = sp.kron(scalar, sp.eye(self.assembler.dim)).tocoo()
+                self.assembler._vector_mass = vector_mass
             self._mass = self._reduce_coo(vector_mass.row, vector_mass.col, vector_mass.data)
         return self._mass
 

@@ -196,6 +196,10 @@ class MixedAssembler:
         self._u_index = dim * self.node_dofs[:, None, :] + np.arange(dim)[None, :, None]
         self._matrix_cache: list[tuple[bytes, np.ndarray]] = []
         self.matrix_cache_hits = 0
+        # what the problems on this assembler share (lce_cli.model), built on first use: the
+        # unconstrained CSR pattern their own patterns are restricted from, the vector mass
+        self._unconstrained_pattern = None
+        self._vector_mass = None
 
     # ------------------------------------------------------------------ helpers
     @property

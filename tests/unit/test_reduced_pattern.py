@@ -1,0 +1,53 @@
+"""A problem's CSR pattern restricted from its assembler's unconstrained one is the pattern
+built directly from the element dofs (the route it replaces), entry for entry; with ties
+(periodic cells) the direct route is taken."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from skfem import MeshHex, MeshQuad
+
+from lce_cli.forms.mixed import MixedAssembler
+from lce_cli.model import Constraints, _ReducedPattern
+
+
+def _assert_same(a: _ReducedPattern, b: _ReducedPattern) -> None:
+    assert a.nnz == b.nnz and a.n_free == b.n_free
+    for name in ("slot", "indices", "indptr", "_keys"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+
+
+@pytest.mark.parametrize("mesh, kinematics", [
+    (MeshHex.init_tensor(np.linspace(0, 1, 4), np.linspace(0, 0.5, 3), np.linspace(0, 0.3, 2)),
+     "3d"),
+    (MeshQuad.init_tensor(np.linspace(0, 1, 5), np.linspace(0, 0.4, 3)), "plane_strain")],
+    ids=["hex", "quad"])
+def test_restricted_pattern_equals_the_direct_one(mesh, kinematics):
+    assembler = MixedAssembler(mesh, kinematics)
+    rng = np.random.default_rng(1)
+    for fixed in (np.zeros(0, dtype=int), rng.choice(assembler.n_u, 40, replace=False),
+                  np.arange(0, assembler.n_u, 3)):
+        mapping_u = Constraints(assembler.n_u, np.sort(fixed)).reduction_map()
+        n_free_u = int(mapping_u.max()) + 1
+        mapping = np.concatenate([mapping_u, n_free_u + np.arange(assembler.n_p)])
+        size = n_free_u + assembler.n_p
+        _assert_same(_ReducedPattern.for_problem(assembler, mapping, size),
+                     _ReducedPattern(assembler.local_dofs, mapping, size))
+
+
+def test_ties_take_the_direct_route():
+    mesh = MeshQuad.init_tensor(np.linspace(0, 1, 4), np.linspace(0, 0.4, 3))
+    assembler = MixedAssembler(mesh, "plane_strain")
+    x = assembler.basis.doflocs
+    left = np.flatnonzero(np.isclose(x[0], 0.0))
+    right = np.flatnonzero(np.isclose(x[0], 1.0))
+    left, right = left[np.argsort(x[1, left])], right[np.argsort(x[1, right])]
+    slaves = np.concatenate([2 * right, 2 * right + 1])
+    masters = np.concatenate([2 * left, 2 * left + 1])
+    mapping_u = Constraints(assembler.n_u, tie_slaves=slaves, tie_masters=masters).reduction_map()
+    n_free_u = int(mapping_u.max()) + 1
+    mapping = np.concatenate([mapping_u, n_free_u + np.arange(assembler.n_p)])
+    size = n_free_u + assembler.n_p
+    _assert_same(_ReducedPattern.for_problem(assembler, mapping, size),
+                 _ReducedPattern(assembler.local_dofs, mapping, size))
