@@ -32,6 +32,7 @@ bench: venv  ## speed figures: assembly and solve per Newton iteration, solvers,
 	$(BIN)/python bench/bench_critical.py
 	$(BIN)/python bench/bench_wrinkling.py
 	$(BIN)/python bench/bench_mesh.py  # the gmsh tetrahedral valve: whole lce run at ~15k and ~110k unknowns
+	$(BIN)/python bench/bench_large.py  # one Newton iteration at 205k unknowns: LU vs LDL^T, time and memory (minutes)
 
 bench-peers: venv  ## lce beside FElupe (pip extra 'peers') and CalculiX (ccx on PATH); not in CI
 	$(BIN)/python -m pip install --quiet -e ".[peers]"

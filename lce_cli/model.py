@@ -149,16 +149,20 @@ class _ReducedPattern:
 
     @classmethod
     def for_problem(cls, assembler, mapping: np.ndarray, n_free: int) -> _ReducedPattern:
-        """The pattern of a problem on ``assembler``: restricted from the assembler's
-        unconstrained pattern (built once, kept on it) where ``mapping`` numbers the free dofs
-        in order without ties, else built from the element dofs.  Why: the parity classes of
-        a model are eight problems on one assembler, and building each pattern by its own
-        sort took 65 ms of the 3D valve's critical stage each."""
+        """The pattern of a problem on ``assembler``: from the second problem on, restricted
+        from the assembler's unconstrained pattern (built then, kept on it) where ``mapping``
+        numbers the free dofs in order without ties, else built from the element dofs.  Why:
+        the parity classes of a model are eight problems on one assembler, and building each
+        pattern by its own sort took 65 ms of the 3D valve's critical stage each; a model of
+        one problem keeps no second pattern (0.6 GB at 200k unknowns)."""
         free = mapping[mapping >= 0]
         if free.size and not np.all(np.diff(free) > 0):  # periodic ties: entries merge
             return cls(assembler.local_dofs, mapping, n_free)
         full = assembler._unconstrained_pattern
         if full is None:
+            assembler._problem_patterns += 1
+            if assembler._problem_patterns == 1:  # one problem may be all: no shared pattern
+                return cls(assembler.local_dofs, mapping, n_free)
             full = cls(assembler.local_dofs, np.arange(assembler.size), assembler.size)
             assembler._unconstrained_pattern = full
         rows = mapping[full._keys // full.n_free]

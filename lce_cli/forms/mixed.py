@@ -199,6 +199,7 @@ class MixedAssembler:
         # what the problems on this assembler share (lce_cli.model), built on first use: the
         # unconstrained CSR pattern their own patterns are restricted from, the vector mass
         self._unconstrained_pattern = None
+        self._problem_patterns = 0
         self._vector_mass = None
 
     # ------------------------------------------------------------------ helpers
