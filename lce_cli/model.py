@@ -129,7 +129,7 @@ class _ReducedPattern:
         self.indptr = np.zeros(n_free + 1, dtype=np.int64)
         np.cumsum(np.bincount(unique // n_free, minlength=n_free), out=self.indptr[1:])
         self.n_free, self.nnz = n_free, nnz
-        self._scaled_slots = self._slot_scale = None
+        self._scaled_slots = self._slot_scale = self._scale = None
         self._keys = unique  # row * n_free + column of every stored entry, ascending
 
     def add_entries(self, matrix: sp.csr_matrix, rows: np.ndarray, cols: np.ndarray,
@@ -178,13 +178,34 @@ class _ReducedPattern:
         pattern.indptr = np.zeros(n_free + 1, dtype=np.int64)
         np.cumsum(np.bincount(rows, minlength=n_free), out=pattern.indptr[1:])
         pattern.n_free, pattern.nnz = n_free, nnz
-        pattern._scaled_slots = pattern._slot_scale = None
+        pattern._scaled_slots = pattern._slot_scale = pattern._scale = None
         pattern._keys = rows.astype(np.int64) * n_free + cols
         return pattern
+
+    def extend(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
+        """Add the entries (rows, cols) to the pattern (an extra term's couplings beyond the
+        elements': the film's bending stencils span neighbouring elements); returns the new
+        position of every old entry.  Why: summed onto the tangent as a second matrix they
+        made SciPy drop the tangent's zero entries, so its pattern changed with the values
+        and the bilayer's factorizations met 32 new patterns (1.7 s of pattern work and a
+        symbolic analysis each)."""
+        keys = rows.astype(np.int64) * self.n_free + cols
+        unique = np.unique(np.concatenate([self._keys, keys]))
+        old_to_new = np.searchsorted(unique, self._keys)
+        self.slot = np.append(old_to_new, unique.size)[self.slot]  # the dump stays last
+        self._keys, self.nnz = unique, unique.size
+        self.indices = (unique % self.n_free).astype(np.int32)
+        self.indptr = np.zeros(self.n_free + 1, dtype=np.int64)
+        np.cumsum(np.bincount(unique // self.n_free, minlength=self.n_free),
+                  out=self.indptr[1:])
+        if self._scale is not None:
+            self.set_scaling(self._scale)
+        return old_to_new
 
     def set_scaling(self, scale: np.ndarray) -> None:
         """Symmetric diagonal scaling D K D applied on every assembly (only the entries whose
         factor differs from 1 are touched: the pressure rows and columns)."""
+        self._scale = scale
         rows = np.repeat(np.arange(self.n_free), np.diff(self.indptr))
         entry_scale = scale[rows] * scale[self.indices]
         self._scaled_slots = np.flatnonzero(entry_scale != 1.0)
@@ -388,9 +409,14 @@ class FEProblem:
         tangent's own pattern where they fit (:meth:`_ReducedPattern.add_entries`)."""
         r, c, scaled = self._reduced_entries(rows, cols, values)
         added = self._pattern.add_entries(matrix, r, c, scaled)
-        if added is not None:
-            return added
-        return matrix + sp.csr_matrix((scaled, (r, c)), shape=(self.size,) * 2)
+        if added is None:  # entries beyond the pattern: it grows to hold them, once
+            old_to_new = self._pattern.extend(r, c)
+            data = np.zeros(self._pattern.nnz)
+            data[old_to_new] = matrix.data
+            matrix = sp.csr_matrix((data, self._pattern.indices, self._pattern.indptr),
+                                   shape=matrix.shape)
+            added = self._pattern.add_entries(matrix, r, c, scaled)
+        return added
 
     def load_derivative(self, state: np.ndarray, load_parameter: float) -> np.ndarray:
         """dR/ds by a central difference in s (R is smooth in s: the load is linear in r)."""

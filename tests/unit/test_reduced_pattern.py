@@ -53,3 +53,42 @@ def test_ties_take_the_direct_route():
     size = n_free_u + assembler.n_p
     _assert_same(_ReducedPattern.for_problem(assembler, mapping, size),
                  _ReducedPattern(assembler.local_dofs, mapping, size))
+
+
+def test_a_term_beyond_the_element_pattern_extends_it_once():
+    """A constant extra term coupling dofs of elements apart (as the film's bending
+    stencils): the tangent is the sum of the two, its pattern the same at every state."""
+    import scipy.sparse as sp
+
+    from lce_cli.forms.membrane import QuadraticTerm
+    from lce_cli.model import FEProblem, Region
+
+    mesh = MeshHex.init_tensor(np.linspace(0, 1, 4), np.linspace(0, 0.5, 2),
+                               np.linspace(0, 0.3, 2))
+    assembler = MixedAssembler(mesh, "3d")
+    x = assembler.basis.doflocs
+    clamp = np.flatnonzero(np.isclose(x[0], 0.0))
+    fixed = (3 * clamp[:, None] + np.arange(3)).ravel()
+    far = [int(np.argmax(x[0])), int(np.argmin(x[0] + x[1]))]  # nodes at opposite ends
+    coupling = sp.coo_matrix(([2.0, -1.0, -1.0, 2.0], ([3 * far[0], 3 * far[0], 3 * far[1],
+                                                        3 * far[1]],
+                                                       [3 * far[0], 3 * far[1], 3 * far[0],
+                                                        3 * far[1]])),
+                             shape=(assembler.n_u,) * 2)
+    term = QuadraticTerm()
+    term.n_u = assembler.n_u
+    term._set_matrix(coupling * 1e3)
+    region = Region("solid", np.arange(assembler.n_elements), 1.0, 1e-3, thermal=False)
+    plain = FEProblem(assembler, [region], None, Constraints(assembler.n_u, fixed))
+    with_term = FEProblem(assembler, [region], None, Constraints(assembler.n_u, fixed),
+                          extra_terms=[term])
+    rng = np.random.default_rng(0)
+    patterns = []
+    for _ in range(2):
+        state = 1e-3 * rng.standard_normal(plain.size)
+        expected = plain.tangent(state, 0.0) + plain._reduce_coo(*term.tangent(None, 0.0))
+        got = with_term.tangent(state, 0.0)
+        np.testing.assert_allclose(got.toarray(), expected.toarray(), rtol=1e-13, atol=1e-12)
+        patterns.append((got.indptr.copy(), got.indices.copy()))
+    np.testing.assert_array_equal(patterns[0][0], patterns[1][0])
+    np.testing.assert_array_equal(patterns[0][1], patterns[1][1])
