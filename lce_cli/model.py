@@ -189,8 +189,8 @@ class _ReducedPattern:
         made SciPy drop the tangent's zero entries, so its pattern changed with the values
         and the bilayer's factorizations met 32 new patterns (1.7 s of pattern work and a
         symbolic analysis each)."""
-        keys = rows.astype(np.int64) * self.n_free + cols
-        unique = np.unique(np.concatenate([self._keys, keys]))
+        keys = np.sort(np.concatenate([self._keys, rows.astype(np.int64) * self.n_free + cols]))
+        unique = keys[np.concatenate([[True], keys[1:] != keys[:-1]])]  # np.unique: 0.5 s here
         old_to_new = np.searchsorted(unique, self._keys)
         self.slot = np.append(old_to_new, unique.size)[self.slot]  # the dump stays last
         self._keys, self.nnz = unique, unique.size
