@@ -387,6 +387,14 @@ class MixedAssembler:
     MATRIX_CACHE_ENTRIES = 3
     MATRIX_CACHE_BYTES = 1 << 29
 
+    def release_caches(self) -> None:
+        """Drop what this assembler keeps for its problems (the element-matrix sets, the
+        shared pattern and mass): a stage whose models are done calls it (the critical
+        stage's models: 15 to 340 MB each on the 3D valves)."""
+        self._matrix_cache = []
+        self._unconstrained_pattern = None
+        self._vector_mass = None
+
     @staticmethod
     def _digest(full_state: np.ndarray, fields: ElementFields) -> bytes:
         digest = hashlib.blake2b(digest_size=20)

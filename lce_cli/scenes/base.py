@@ -76,6 +76,14 @@ def output_mesh(mesh) -> tuple[np.ndarray, np.ndarray, str]:
     return np.ascontiguousarray(mesh.p.T), np.ascontiguousarray(cells.T), cell_type
 
 
+def release_assemblers(problems) -> None:
+    """Drop the caches of the problems' assemblers (a stage whose models are done)."""
+    for problem in problems:
+        release = getattr(getattr(problem, "assembler", None), "release_caches", None)
+        if release is not None:
+            release()
+
+
 def dofs_at(problem: FEProblem, predicate: Callable[[np.ndarray], np.ndarray],
             components) -> np.ndarray:
     """Full displacement dof numbers of the nodes where ``predicate(coords)`` holds."""

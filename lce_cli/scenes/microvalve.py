@@ -69,6 +69,7 @@ from lce_cli.scenes.base import (
     inverse_bulk_modulus,
     newton_options,
     output_mesh,
+    release_assemblers,
     shear_modulus,
     thermal_load,
 )
@@ -481,6 +482,7 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
     from lce_cli.solver import linear
 
     linear.clear_cache()  # the coarse mesh's symbolic analyses are not used again
+    release_assemblers(scene.info["problems"])  # the path has models of its own
     # a resumed run starts after this stage: its results and the mode (as the state)
     mode = fine["mode"] if fine["mode"] is not None else np.zeros(1)
     recorder.checkpoint("critical", 0, fine["s_critical"] if label else 1.0, mode, 0.0, {

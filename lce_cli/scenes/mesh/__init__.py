@@ -97,6 +97,7 @@ from lce_cli.scenes.base import (
     follow_heating,
     newton_options,
     output_mesh,
+    release_assemblers,
     thermal_load,
 )
 from lce_cli.scenes.mesh import geometry
@@ -466,6 +467,7 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
     from lce_cli.solver import linear
 
     linear.clear_cache()  # the refined mesh's analyses are not used again
+    release_assemblers(scene.info.get("problems", []))
     mode = critical["mode"] if critical["mode"] is not None else np.zeros(0)
     state = critical["state"] if critical["state"] is not None else np.zeros(0)
     recorder.checkpoint("critical", 0, critical["s_critical"] if label else 1.0,
