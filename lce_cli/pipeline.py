@@ -414,6 +414,19 @@ def _run_in_folder(case: Any, out: Path, source: str | None, overrides: Any, qui
     try:
         return _run_scene(case, out, source, overrides, quiet, warn, resume, guard, started,
                           solve_start)
+    except RunInterrupted as interrupted:
+        if not (out / "summary.json").is_file():
+            # stopped while the scene was being built, before the run's first summary: the
+            # folder still says what happened (a sweep's point killed at its start)
+            from lce_cli import __version__ as version
+            from lce_cli.results import write_summary
+
+            interrupted.resume_command = _resume_command(source, out, overrides)
+            write_summary(out, quantities={}, units={}, reference={}, timing={},
+                          scene=case.scene, convention=case.lce.convention, version=version,
+                          mesh={}, extra={"status": "interrupted", "error": str(interrupted),
+                                 "reached": None, "resume": interrupted.resume_command})
+        raise
     finally:
         folder.write_manifest(out, users_files)
 

@@ -309,3 +309,21 @@ def test_plot_of_a_partial_run_says_so(tmp_path):
     assert "stopped at 61.25 °C (interrupted)" in result.stderr and "so far" in result.stderr
     (out / "summary.json").unlink()
     assert "no readable summary.json" in invoke("plot", str(out)).stderr
+
+
+def test_a_run_stopped_while_its_scene_is_built_still_says_interrupted(tmp_path, monkeypatch):
+    """SIGTERM before the run's first summary (a sweep's point killed at its start, the scene
+    still importing or meshing): summary.json says interrupted and how to resume."""
+    from lce_cli.interrupts import RunInterrupted
+    from lce_cli.scenes import cuboid
+
+    def stopped(case):
+        raise RunInterrupted(signal.SIGTERM)
+
+    monkeypatch.setattr(cuboid, "build", stopped)
+    out = tmp_path / "run"
+    with pytest.raises(RunInterrupted):
+        run_case(Path(__file__).resolve().parents[2] / "cases" / "cuboid.yaml", out)
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["status"] == "interrupted"
+    assert "--resume" in summary["resume"]
