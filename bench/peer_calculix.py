@@ -34,15 +34,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+from valve_data import HEIGHT, LENGTH, T_REF, WIDTH, order_stretch
 
 START = time.perf_counter()
-LENGTH, WIDTH, HEIGHT = 3.9e-3, 0.3e-3, 0.63e-3
 SHEAR_MODULUS, POISSON = 20e3, 0.499
-ALPHA, BETA, T_NI, T_REF = 0.26, 0.5, 80.5, 52.4
-
-
-def order_stretch(T: float) -> float:
-    return 1.0 + BETA * max(0.0, 1.0 - T / T_NI) ** ALPHA
 
 
 def thermal_strains(T: float) -> tuple[float, float]:

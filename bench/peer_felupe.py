@@ -31,14 +31,9 @@ START = time.perf_counter()
 
 import numpy as np  # noqa: E402
 import scipy.sparse.linalg as spla  # noqa: E402
+from valve_data import ALPHA, BETA, HEIGHT, LENGTH, T_NI, T_REF, WIDTH, order_stretch  # noqa: E402
 
-LENGTH, WIDTH, HEIGHT = 3.9e-3, 0.3e-3, 0.63e-3
 MU, BULK_RATIO = 20e3, 5000.0
-ALPHA, BETA, T_NI, T_REF = 0.26, 0.5, 80.5, 52.4
-
-
-def order_stretch(T: float) -> float:
-    return 1.0 + BETA * max(0.0, 1.0 - T / T_NI) ** ALPHA
 
 
 def temperature(r: float) -> float:
