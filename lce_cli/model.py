@@ -122,15 +122,21 @@ class _ReducedPattern:
         np.not_equal(keys[1:], keys[:-1], out=first[1:])
         unique = keys[first]
         del keys
-        nnz = unique.size
-        self.slot = np.full(r.size, nnz, dtype=np.intp)
+        self.slot = np.full(r.size, unique.size, dtype=np.intp)
         self.slot[valid[order]] = np.cumsum(first) - 1
+        self._scale = None
+        self._set_keys(unique, n_free)
+
+    def _set_keys(self, unique: np.ndarray, n_free: int) -> None:
+        """The CSR structure of the stored entries' keys row * n_free + column (ascending);
+        the scaling, if set, is applied anew."""
+        self.n_free, self.nnz, self._keys = n_free, unique.size, unique
         self.indices = (unique % n_free).astype(np.int32)
         self.indptr = np.zeros(n_free + 1, dtype=np.int64)
         np.cumsum(np.bincount(unique // n_free, minlength=n_free), out=self.indptr[1:])
-        self.n_free, self.nnz = n_free, nnz
-        self._scaled_slots = self._slot_scale = self._scale = None
-        self._keys = unique  # row * n_free + column of every stored entry, ascending
+        self._scaled_slots = self._slot_scale = None
+        if self._scale is not None:
+            self.set_scaling(self._scale)
 
     def add_entries(self, matrix: sp.csr_matrix, rows: np.ndarray, cols: np.ndarray,
                     values: np.ndarray) -> sp.csr_matrix | None:
@@ -158,28 +164,21 @@ class _ReducedPattern:
         free = mapping[mapping >= 0]
         if free.size and not np.all(np.diff(free) > 0):  # periodic ties: entries merge
             return cls(assembler.local_dofs, mapping, n_free)
-        full = assembler._unconstrained_pattern
+        full = assembler.shared_pattern
         if full is None:
-            assembler._problem_patterns += 1
-            if assembler._problem_patterns == 1:  # one problem may be all: no shared pattern
+            assembler.problem_patterns += 1
+            if assembler.problem_patterns == 1:  # one problem may be all: no shared pattern
                 return cls(assembler.local_dofs, mapping, n_free)
             full = cls(assembler.local_dofs, np.arange(assembler.size), assembler.size)
-            assembler._unconstrained_pattern = full
+            assembler.shared_pattern = full
         rows = mapping[full._keys // full.n_free]
         cols = mapping[full._keys % full.n_free]
         keep = np.flatnonzero((rows >= 0) & (cols >= 0))
-        rows, cols = rows[keep], cols[keep]
         pattern = cls.__new__(cls)
-        nnz = keep.size
-        lookup = np.full(full.nnz + 1, nnz, dtype=np.intp)  # the full dump slot -> the dump
-        lookup[keep] = np.arange(nnz)
-        pattern.slot = lookup[full.slot]
-        pattern.indices = cols.astype(np.int32)
-        pattern.indptr = np.zeros(n_free + 1, dtype=np.int64)
-        np.cumsum(np.bincount(rows, minlength=n_free), out=pattern.indptr[1:])
-        pattern.n_free, pattern.nnz = n_free, nnz
-        pattern._scaled_slots = pattern._slot_scale = pattern._scale = None
-        pattern._keys = rows.astype(np.int64) * n_free + cols
+        lookup = np.full(full.nnz + 1, keep.size, dtype=np.intp)  # full dump slot -> the dump
+        lookup[keep] = np.arange(keep.size)
+        pattern.slot, pattern._scale = lookup[full.slot], None
+        pattern._set_keys(rows[keep].astype(np.int64) * n_free + cols[keep], n_free)
         return pattern
 
     def extend(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
@@ -193,13 +192,7 @@ class _ReducedPattern:
         unique = keys[np.concatenate([[True], keys[1:] != keys[:-1]])]  # np.unique: 0.5 s here
         old_to_new = np.searchsorted(unique, self._keys)
         self.slot = np.append(old_to_new, unique.size)[self.slot]  # the dump stays last
-        self._keys, self.nnz = unique, unique.size
-        self.indices = (unique % self.n_free).astype(np.int32)
-        self.indptr = np.zeros(self.n_free + 1, dtype=np.int64)
-        np.cumsum(np.bincount(unique // self.n_free, minlength=self.n_free),
-                  out=self.indptr[1:])
-        if self._scale is not None:
-            self.set_scaling(self._scale)
+        self._set_keys(unique, self.n_free)
         return old_to_new
 
     def set_scaling(self, scale: np.ndarray) -> None:
@@ -428,11 +421,11 @@ class FEProblem:
     def mass(self) -> sp.csr_matrix:
         """Consistent L2 mass on the free displacements, zero on the pressures."""
         if self._mass is None:
-            vector_mass = self.assembler._vector_mass
+            vector_mass = self.assembler.shared_mass
             if vector_mass is None:  # one assembly per assembler: its problems share it
                 scalar = asm(BilinearForm(lambda u, v, w: u * v), self.assembler.mass_basis())
                 vector_mass = sp.kron(scalar, sp.eye(self.assembler.dim)).tocoo()
-                self.assembler._vector_mass = vector_mass
+                self.assembler.shared_mass = vector_mass
             self._mass = self._reduce_coo(vector_mass.row, vector_mass.col, vector_mass.data)
         return self._mass
 

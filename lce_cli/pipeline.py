@@ -332,6 +332,19 @@ class InterruptGuard:
             raise RunInterrupted(self.signum)
 
 
+def _write_interrupted(out: Path, interrupted: RunInterrupted, source: str | None,
+                       overrides: Any, reached: dict | None, fields: dict,
+                       provenance: dict) -> None:
+    """summary.json of an interrupted run (``fields``: what it has of quantities, timing,
+    scene), with the command that resumes it (also kept on ``interrupted``)."""
+    from lce_cli.results import write_summary
+
+    interrupted.resume_command = _resume_command(source, out, overrides)
+    write_summary(out, **fields, extra={
+        "status": "interrupted", "error": str(interrupted), "reached": reached,
+        "resume": interrupted.resume_command, **provenance})
+
+
 FINAL_TOLERANCE = 1e-9  # load parameter short of 1 that still counts as the final temperature
 
 
@@ -419,13 +432,11 @@ def _run_in_folder(case: Any, out: Path, source: str | None, overrides: Any, qui
             # stopped while the scene was being built, before the run's first summary: the
             # folder still says what happened (a sweep's point killed at its start)
             from lce_cli import __version__ as version
-            from lce_cli.results import write_summary
 
-            interrupted.resume_command = _resume_command(source, out, overrides)
-            write_summary(out, quantities={}, units={}, reference={}, timing={},
-                          scene=case.scene, convention=case.lce.convention, version=version,
-                          mesh={}, extra={"status": "interrupted", "error": str(interrupted),
-                                 "reached": None, "resume": interrupted.resume_command})
+            _write_interrupted(out, interrupted, source, overrides, None,
+                               dict(quantities={}, units={}, reference={}, timing={},
+                                    scene=case.scene, convention=case.lce.convention,
+                                    version=version, mesh={}), {})
         raise
     finally:
         folder.write_manifest(out, users_files)
@@ -508,10 +519,8 @@ def _run_scene(case: Any, out: Path, source: str | None, overrides: Any, quiet: 
         reached = {"load_parameter": recorder.reached,
                    "temperature": scene.load.temperature_at(recorder.reached)}
     if interrupted is not None:
-        interrupted.resume_command = _resume_command(source, out, overrides)
-        write_summary(out, **partial, **common, extra={
-            "status": "interrupted", "error": str(interrupted), "reached": reached,
-            "resume": interrupted.resume_command, **provenance})
+        _write_interrupted(out, interrupted, source, overrides, reached,
+                           {**partial, **common}, provenance)
         raise interrupted
     if failure is not None:
         write_summary(out, **partial, **common, extra={

@@ -214,7 +214,11 @@ def parse_quantity(value: Any, kind: QuantityKind) -> float:
     if quantity.dimensionality != kind.dimensionality:
         found = describe_dimension(quantity.dimensionality)
         raise _fail(f"{value!r} has units of {found}, {expected}")
-    converted = float(quantity.to(kind.si_unit).magnitude)
+    try:
+        converted = float(quantity.to(kind.si_unit).magnitude)
+    except Exception:  # a difference where a temperature is asked (delta_degC -> degC)
+        raise _fail(f"{value!r} is a temperature difference, not a temperature; {expected}"
+                    ) from None
     if not math.isfinite(converted):
         raise _fail(f"{value!r} is beyond the largest number (1.8e308) in "
                     f"{kind.si_unit}; {expected}")

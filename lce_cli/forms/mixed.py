@@ -197,10 +197,11 @@ class MixedAssembler:
         self._matrix_cache: list[tuple[bytes, np.ndarray]] = []
         self.matrix_cache_hits = 0
         # what the problems on this assembler share (lce_cli.model), built on first use: the
-        # unconstrained CSR pattern their own patterns are restricted from, the vector mass
-        self._unconstrained_pattern = None
-        self._problem_patterns = 0
-        self._vector_mass = None
+        # unconstrained CSR pattern their own patterns are restricted from (from the second
+        # problem on: ``problem_patterns`` counts them), the vector mass
+        self.shared_pattern = None
+        self.problem_patterns = 0
+        self.shared_mass = None
 
     # ------------------------------------------------------------------ helpers
     @property
@@ -392,8 +393,8 @@ class MixedAssembler:
         shared pattern and mass): a stage whose models are done calls it (the critical
         stage's models: 15 to 340 MB each on the 3D valves)."""
         self._matrix_cache = []
-        self._unconstrained_pattern = None
-        self._vector_mass = None
+        self.shared_pattern = None
+        self.shared_mass = None
 
     @staticmethod
     def _digest(full_state: np.ndarray, fields: ElementFields) -> bytes:

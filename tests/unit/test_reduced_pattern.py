@@ -35,7 +35,7 @@ def test_restricted_pattern_equals_the_direct_one(mesh, kinematics):
         _assert_same(_ReducedPattern.for_problem(assembler, mapping, size),
                      _ReducedPattern(assembler.local_dofs, mapping, size))
     # the first problem built its own; the later ones were restricted from the shared one
-    assert assembler._unconstrained_pattern is not None
+    assert assembler.shared_pattern is not None
 
 
 def test_ties_take_the_direct_route():

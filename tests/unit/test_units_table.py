@@ -43,8 +43,11 @@ def by_pint(number: float, unit: str, kind) -> float | None:
 @pytest.mark.parametrize("kind", KINDS, ids=lambda k: f"{k.name}:{k.si_unit}")
 @pytest.mark.parametrize("number", [52.4, 1e-3, 0.0, -12.5])
 def test_table_matches_pint(unit, kind, number):
-    if unit == "delta_degC" and kind is not TEMPERATURE_DIFFERENCE:
-        pytest.skip("pint reads delta_degC only as a difference")
+    if unit == "delta_degC" and kind is TEMPERATURE:
+        # pint cannot turn a difference into a temperature: a clear refusal, not its error
+        with pytest.raises(PydanticCustomError, match="temperature difference, not a"):
+            parse_quantity(f"{number} {unit}", kind)
+        return
     if kind is TEMPERATURE_DIFFERENCE and unit in ("degC", "°C", "celsius"):
         pint_unit = "delta_degC"  # the parser reads offset units as differences here
     else:
