@@ -42,19 +42,34 @@ class EigenTracker:
         self.inertia_brackets: dict[str, tuple] = {}
         self._negatives0: dict[str, int] = {}
         self._previous = None
+        self._modes: dict[str, np.ndarray] = {}  # each class's last lowest mode: Lanczos' start
         self.seconds = 0.0
 
-    def unstable_directions(self, name: str, tangent) -> int | None:
+    def unstable_directions(self, name: str, tangent, counts=None) -> int | None:
         """Negative eigenvalues of the class's tangent beyond those of the stable start (the
         pressure multipliers' own), by Sylvester's inertia; None where no LDL^T is available.
-        Unlike the Lanczos values this cannot miss a mode that dives far below zero."""
+        Unlike the Lanczos values this cannot miss a mode that dives far below zero.
+        ``counts``: the inertia already read off a factorization of ``tangent``."""
         from lce_cli.solver.linear import inertia
 
-        counts = inertia(tangent)
+        if counts is None:
+            counts = inertia(tangent)
         if counts is None:
             return None
         self._negatives0.setdefault(name, counts[1])
         return counts[1] - self._negatives0[name]
+
+    @staticmethod
+    def _factorized(tangent):
+        """(factorization of the tangent, its inertia or None); (None, None) where K is
+        singular (a crossing hit exactly): Lanczos then moves its own shift."""
+        from lce_cli.solver import linear
+
+        try:
+            factor = linear.factorize(tangent)
+        except linear.LinearSolverError:
+            return None, None
+        return factor, factor.inertia
 
     def __call__(self, step, s, state, info=None):
         from lce_cli.solver.stability import lowest_eigenpairs, stability_tangent
@@ -64,15 +79,25 @@ class EigenTracker:
         for name in self.classes:
             view = self.views[name]
             tangent = stability_tangent(view, state, s)
+            # one LDL^T of K gives the inertia and, while no direction is unstable (all
+            # eigenvalues positive, so the ones nearest zero are the lowest), the
+            # shift-invert operator at shift 0 as well
+            factor, counts = self._factorized(tangent)
+            unstable.append(self.unstable_directions(name, tangent, counts))
+            # Lanczos at shift 0 on this factorization only where its own count says stable
+            reuse = (factor is not None and counts is not None and unstable[-1] == 0
+                     and counts[2] == 0)
             if (name == "SS" or not self.rows or self.lanczos_at is None
                     or float(s) in self.lanczos_at):
                 # the path's own class keeps ``count`` values; the others need their lowest
-                values, _ = lowest_eigenpairs(tangent, self.masses[name],
-                                              self.count if name == "SS" else 1)
+                count = self.count if name == "SS" else 1
+                values, vectors = lowest_eigenpairs(
+                    tangent, self.masses[name], count, shift=0.0 if reuse else None,
+                    start=self._modes.get(name), factorization=factor if reuse else None)
+                self._modes[name] = vectors[:, 0]
                 lowest.append(float(values[0]))
             else:
                 lowest.append(math.nan)
-            unstable.append(self.unstable_directions(name, tangent))
         self.seconds += time.perf_counter() - started
         if self.rows:
             for k, name in enumerate(self.classes):

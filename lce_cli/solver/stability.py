@@ -166,7 +166,8 @@ def start_vector(size: int, start: np.ndarray | None = None) -> np.ndarray:
 
 def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = None,
                       tolerance: float = 1e-10, start: np.ndarray | None = None,
-                      krylov: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+                      krylov: int | None = None, factorization=None
+                      ) -> tuple[np.ndarray, np.ndarray]:
     """Smallest eigenvalues mu of ``K v = mu M v`` (M semidefinite, zero on multipliers).
 
     Shift-invert Lanczos (``scipy.sparse.linalg.eigsh`` with ``sigma=shift`` and ``OPinv`` from
@@ -195,7 +196,13 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
     vector is one solve with the factorization, and ARPACK builds all ``ncv`` before its
     first convergence test: from the previous path point's mode a short space converges in
     that first pass.
+
+    ``factorization``: the caller's own :func:`linear.factorize` of ``K - shift M`` (``shift``
+    then required), used for the first attempt: a stability watch that factorizes K for its
+    inertia anyway (Sylvester's count) pays one factorization per class and step, not two.
     """
+    if factorization is not None and shift is None:
+        raise ValueError("lowest_eigenpairs: a factorization needs the shift it was made at")
     stiffness = sp.csr_matrix(stiffness, dtype=float)
     mass = sp.csr_matrix(mass, dtype=float)
     size = stiffness.shape[0]
@@ -206,9 +213,10 @@ def lowest_eigenpairs(stiffness, mass, count: int = 1, shift: float | None = Non
     if krylov is None and start is not None:
         krylov = WARM_KRYLOV
     krylov_space = {} if krylov is None else {"ncv": min(size - 1, max(krylov, 2 * count + 1))}
-    for _attempt in range(8):
+    for attempt in range(8):
         try:
-            solve = linear.factorize(shifted_pencil(stiffness, mass, sigma))
+            solve = factorization if attempt == 0 and factorization is not None else \
+                linear.factorize(shifted_pencil(stiffness, mass, sigma))
         except LinearSolverError:
             # the shift hit an eigenvalue: nudge it down (relative to the matrix scale at 0)
             scale = abs(stiffness.diagonal()).max() / max(abs(mass.diagonal()).max(), 1e-300)

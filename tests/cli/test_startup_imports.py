@@ -48,3 +48,30 @@ def test_help_loads_no_numerical_module():
 @pytest.mark.parametrize("args", [("check", "cases/microvalve.yaml"), ("init", "microvalve")])
 def test_check_and_init_load_no_numerical_module(args):
     assert loaded_by(*args) == []
+
+
+THREADS_PROBE = """
+import os, sys
+import lce_cli.cli.main
+print(os.environ.get("OPENBLAS_NUM_THREADS"), "numpy" in sys.modules)
+"""
+
+
+def _threads_seen(environment: dict) -> str:
+    done = subprocess.run([sys.executable, "-c", THREADS_PROBE], capture_output=True,
+                          text=True, cwd=ROOT, timeout=120, env=environment)
+    assert done.returncode == 0, done.stderr
+    value, numpy_loaded = done.stdout.split()
+    assert numpy_loaded == "False"  # set before OpenBLAS is loaded, or it has no effect
+    return value
+
+
+def test_the_command_line_runs_openblas_on_one_thread_unless_told():
+    """The CLI sets OPENBLAS_NUM_THREADS=1 before NumPy loads OpenBLAS (which reads it once,
+    at load): OpenBLAS's spinning pool took the cores from PARDISO's (lce_cli.cli's
+    docstring has the figures); a value the user set is kept."""
+    import os
+
+    bare = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
+    assert _threads_seen(bare) == "1"
+    assert _threads_seen({**bare, "OPENBLAS_NUM_THREADS": "2"}) == "2"
