@@ -341,16 +341,9 @@ class _Pattern:
 
     @classmethod
     def closure(cls, csr: sp.csr_matrix, other: _Pattern | None = None) -> _Pattern:
-        """The symmetric closure of ``csr``'s pattern (united with ``other``'s), by sparse sums
-        of positive stand-ins (nothing cancels, so SciPy prunes nothing)."""
-        n = csr.shape[0]
-        ones = sp.csr_matrix((np.ones(csr.nnz), csr.indices, csr.indptr), shape=(n, n))
-        union = ones + ones.T
-        if other is not None:
-            union = union + other.ones()
-        union = sp.csr_matrix(union)
-        union.sort_indices()
-        return cls(n, union.indptr, union.indices)
+        """The symmetric closure of ``csr``'s pattern (united with ``other``'s)."""
+        union = _closure_csr(csr, other)
+        return cls(csr.shape[0], union.indptr, union.indices)
 
     def ones(self) -> sp.csr_matrix:
         return sp.csr_matrix((np.ones(self.indices.size), self.indices, self.indptr),
@@ -413,13 +406,27 @@ class _Pattern:
 # whose zero entries come and go gives patterns differing by a few entries -- 62 distinct ones
 # in a refinement-1 microvalve run, which would defeat a cache keyed on the exact pattern (96
 # analyses for 281 LDL^T factorizations).  A master absorbs a variant of its size that adds
-# entries (their union, if within _UNION_SLACK of its size), so the path's analyses converge
-# to one per symmetry class.
+# entries (their union, if the union is within _UNION_SLACK of the larger of the two), so the
+# path's analyses converge to one per symmetry class; two classes whose tangents happen to
+# have the same size keep a master each (their union is another, denser matrix).
 _MASTERS: list[_Pattern] = []
 _MAX_MASTERS = 8
 _VARIANTS: OrderedDict = OrderedDict()
 _MAX_VARIANTS = 256
 _UNION_SLACK = 0.05
+
+
+def _closure_csr(csr: sp.csr_matrix, other: _Pattern | None = None) -> sp.csr_matrix:
+    """Stand-in ones on the symmetric closure of ``csr``'s pattern, united with ``other``'s,
+    by sparse sums of positive values (nothing cancels, so SciPy prunes nothing)."""
+    n = csr.shape[0]
+    ones = sp.csr_matrix((np.ones(csr.nnz), csr.indices, csr.indptr), shape=(n, n))
+    union = ones + ones.T
+    if other is not None:
+        union = union + other.ones()
+    union = sp.csr_matrix(union)
+    union.sort_indices()
+    return union
 
 
 def _pattern_of(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray]:
@@ -445,9 +452,18 @@ def _pattern_of_unlocked(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray]:
     else:
         near = [m for m in same_size
                 if abs(m.indices.size - csr.nnz) <= _UNION_SLACK * m.indices.size]
-        master = _Pattern.closure(csr, near[0] if near else None)
-        if near:  # the union replaces the old master; its variants find the union next time
+        union = _closure_csr(csr, near[0]) if near else None
+        if union is not None and union.nnz <= (1 + _UNION_SLACK) * max(
+                near[0].indices.size, csr.nnz):
+            # the union replaces the old master; its variants find the union next time
+            master = _Pattern(n, union.indptr, union.indices)
             _forget(near[0])
+        else:
+            # a pattern of the same size and entry count that is another matrix (the
+            # bilayer's AS and SA classes: their union has 49 % more entries, and its LDL^T
+            # 2.1M entries against 1.0M, 55 ms against 20 ms, with an analysis made on one
+            # class's values re-made for the other's 8 times in a run): a master of its own
+            master = _Pattern.closure(csr)
         _MASTERS.append(master)
         while len(_MASTERS) > _MAX_MASTERS:
             _forget(_MASTERS[0])  # a live factorization keeps its handle alive

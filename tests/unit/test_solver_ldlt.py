@@ -249,3 +249,32 @@ def test_zero_pruned_variants_of_a_pattern_share_its_analysis(beam):
     assert linear.STATS["analyses"] == analyses + 1
     linear.factorize(tangent, backend="pardiso")
     assert linear.STATS["analyses"] == analyses + 1
+
+
+@PARDISO
+def test_another_matrix_of_the_same_size_keeps_a_pattern_of_its_own(beam):
+    """A matrix that only shares the size and the entry count of a cached pattern (the
+    bilayer's AS and SA class tangents) is not merged into it: their union is a denser
+    matrix (49 % more entries there, twice the factor) that neither of them is.  Expected:
+    its own analysis, an LDL^T the size of its own pattern's, and then its own variants
+    reuse it while the first pattern's factorizations keep reusing theirs."""
+    _, _, tangent, _ = beam
+    n = tangent.shape[0]
+    rhs = np.random.default_rng(5).standard_normal(n)
+    permutation = np.random.default_rng(3).permutation(n)
+    other = sp.csr_matrix(tangent[permutation][:, permutation])  # same size, same nnz
+    other.sort_indices()
+    linear.clear_cache()
+    linear.factorize(tangent, backend="pardiso")
+    first, _ = linear._pattern_of(tangent)
+    analyses = linear.STATS["analyses"]
+    x = linear.factorize(other, backend="pardiso")(rhs)
+    np.testing.assert_allclose(x, np.linalg.solve(other.toarray(), rhs), rtol=0,
+                               atol=1e-9 * np.abs(x).max())
+    second, _ = linear._pattern_of(other)
+    assert second is not first
+    assert second.indices.size == other.nnz  # its own symmetric pattern, not a union
+    assert linear.STATS["analyses"] == analyses + 1
+    linear.factorize(tangent, backend="pardiso")
+    linear.factorize(other, backend="pardiso")
+    assert linear.STATS["analyses"] == analyses + 1
