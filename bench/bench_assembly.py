@@ -29,6 +29,8 @@ command alone (never in tests or CI):
 
 from __future__ import annotations
 
+import lce_cli.cli  # noqa: F401 -- the CLI's thread policy (OpenBLAS on one thread), before NumPy
+
 import argparse
 import json
 import math

@@ -13,6 +13,8 @@ eigen-solve a stability-monitored path makes at every step).
 
 from __future__ import annotations
 
+import lce_cli.cli  # noqa: F401 -- the CLI's thread policy (OpenBLAS on one thread), before NumPy
+
 import argparse
 import time
 

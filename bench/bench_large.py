@@ -19,6 +19,8 @@ Not in CI (minutes, several GB).
 
 from __future__ import annotations
 
+import lce_cli.cli  # noqa: F401 -- the CLI's thread policy (OpenBLAS on one thread), before NumPy
+
 import argparse
 import json
 import resource

@@ -30,6 +30,8 @@ set (see the machine notes), and on an otherwise idle machine.
 
 from __future__ import annotations
 
+import lce_cli.cli  # noqa: F401 -- the CLI's thread policy (OpenBLAS on one thread), before NumPy
+
 import argparse
 import math
 import time

@@ -14,6 +14,8 @@ Prints (``python bench/bench_wrinkling.py [--quick]``):
 
 from __future__ import annotations
 
+import lce_cli.cli  # noqa: F401 -- the CLI's thread policy (OpenBLAS on one thread), before NumPy
+
 import math
 import sys
 import tempfile

@@ -14,6 +14,8 @@ directions of the tangent (dense inertia), the surface alternation (a wrinkled f
 wall time of the path to that temperature and the unknowns.
 """
 
+import lce_cli.cli  # noqa: F401 -- the CLI's thread policy (OpenBLAS on one thread), before NumPy
+
 import argparse
 import time
 

@@ -12,6 +12,8 @@ the 3D extrapolated value, which is the most complete model, and the Euler formu
 
 from __future__ import annotations
 
+import lce_cli.cli  # noqa: F401 -- the CLI's thread policy (OpenBLAS on one thread), before NumPy
+
 import argparse
 import math
 import tempfile
