@@ -379,13 +379,15 @@ class _Pattern:
         data[kept] = csr.data
         return data
 
-    def scaled_upper(self, data: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, float]:
+    def scaled_upper(self, data: np.ndarray, scale: np.ndarray, check: bool = True
+                     ) -> tuple[np.ndarray, float]:
         """PARDISO's upper storage of ``D A D`` and the largest ``|a_ij - a_ji| d_i d_j``,
-        computed on the upper entries only (half the work of the full pattern)."""
+        computed on the upper entries only (half the work of the full pattern);
+        ``check=False``: no asymmetry (0.0), for a caller that reads the upper triangle only."""
         values = data[self.upper_entries]
         products = scale[self.upper_rows] * scale[self.upper_cols]
         asymmetry = (float(np.max(np.abs(values - data[self.upper_mirror]) * products))
-                     if values.size else 0.0)
+                     if values.size and check else 0.0)
         values *= products
         if self.upper_slots is None:
             return values, asymmetry
@@ -1051,7 +1053,7 @@ def inertia(matrix) -> tuple[int, int, int] | None:
         raise LinearSolverError("matrix has an empty row: inertia undefined (singular)")
     pattern, data = _pattern_of(csr)
     scale = _symmetric_scaling(data, pattern)
-    upper, _ = pattern.scaled_upper(data, scale)
+    upper, _ = pattern.scaled_upper(data, scale, check=False)  # the upper triangle is counted
     STATS["inertias"] += 1
     if _PARDISO_AVAILABLE:
         handle, slot, counts = _pardiso_ldlt(pattern, upper)
