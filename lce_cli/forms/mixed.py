@@ -61,6 +61,7 @@ from skfem.refdom import RefTri
 from lce_cli.material.neo_hookean import (
     MixedResponse,
     PlaneStressResponse,
+    inverse_and_determinant,
     mixed_neo_hookean,
     plane_stress_neo_hookean,
 )
@@ -297,13 +298,10 @@ class MixedAssembler:
     def _eigen_stretch_at_points(G: np.ndarray):
         """(G_inv, det G, G) broadcastable over (e, q): per-element G (3, 3, e) gains a point
         axis, per-point G (3, 3, e, q) is used as is."""
+        G_inv, det_G = inverse_and_determinant(G)
         if G.ndim == 3:
-            G_inv = np.moveaxis(np.linalg.inv(np.moveaxis(G, -1, 0)), 0, -1)
-            det_G = np.linalg.det(np.moveaxis(G, -1, 0))[:, None]
-            return G_inv[:, :, :, None], det_G, G[:, :, :, None]
-        moved = np.moveaxis(G, (0, 1), (-2, -1))  # (e, q, 3, 3)
-        G_inv = np.moveaxis(np.linalg.inv(moved), (-2, -1), (0, 1))
-        return G_inv, np.linalg.det(moved), G
+            return G_inv[:, :, :, None], det_G[:, None], G[:, :, :, None]
+        return G_inv, det_G, G
 
     def response(self, full_state, fields: ElementFields, elements=slice(None),
                  with_tangent: bool = True):

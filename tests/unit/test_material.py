@@ -130,3 +130,22 @@ def test_plane_stress_law_derivatives_and_zero_normal_stress(convention):
     # both are the same energy; 3D isochoric + p at J_e = 1 differs from the 2D form by the
     # J-dependent split only through p, so the in-plane Piola stresses agree
     assert np.allclose(full[:2, :2], r.stress, atol=1e-10)
+
+
+@pytest.mark.parametrize("dim, trailing", [(3, (40, 27)), (3, (12,)), (2, (9, 4))])
+def test_inverse_and_determinant_by_cofactors_match_lapack(dim, trailing):
+    """The eigen-stretch's inverse and determinant at every point (tensor axes first) equal
+    NumPy's LAPACK inv and det of the same stack to 1e-12 relative; G G^-1 = I."""
+    from lce_cli.material.neo_hookean import inverse_and_determinant
+
+    rng = np.random.default_rng(4)
+    G = np.eye(dim).reshape((dim, dim) + (1,) * len(trailing)) \
+        + 0.2 * rng.standard_normal((dim, dim) + trailing)
+    inverse, determinant = inverse_and_determinant(G)
+    stack = np.moveaxis(G, (0, 1), (-2, -1))
+    expected = np.moveaxis(np.linalg.inv(stack), (-2, -1), (0, 1))
+    np.testing.assert_allclose(inverse, expected, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(determinant, np.linalg.det(stack), rtol=1e-12)
+    identity = np.einsum("ij...,jk...->ik...", G, inverse)
+    np.testing.assert_allclose(identity, np.broadcast_to(
+        np.eye(dim).reshape((dim, dim) + (1,) * len(trailing)), identity.shape), atol=1e-12)
