@@ -586,7 +586,7 @@ def class_stage(path, class_problems: dict[str, Any], solvers, keep_path: bool =
     symmetric class (``path``, labelled 'fundamental'), every other class a view of its own
     problem at the path's state (``tangent_at_full``).  ``solvers``: a
     :class:`~lce_cli.analysis.path.PathSolvers`."""
-    from lce_cli.solver.stability import lowest_eigenpairs, views_buckling
+    from lce_cli.solver.stability import lowest_eigenpairs
 
     views: dict[str, Any] = {"fundamental": path} if keep_path else {}
     for label, problem in class_problems.items():
@@ -596,10 +596,18 @@ def class_stage(path, class_problems: dict[str, Any], solvers, keep_path: bool =
         values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start)
         return float(values[0]), vectors[:, 0]
 
-    predict = views_buckling()  # the views share the path's prestress increment
     return PathStability(path, views, lambda x, a, b: solvers.advance(path, x, a, b),
-                         lambda x, s: solvers.newton(path, x, s), lowest,
-                         lambda view, x, s: predict(view, x, s).load_parameter)
+                         lambda x, s: solvers.newton(path, x, s), lowest, class_predictor())
+
+
+def class_predictor() -> Callable[[Any, np.ndarray, float], float]:
+    """``predict(view, state, s)``: the linearised buckling load parameter of a class view,
+    the views of one path sharing its prestress increment
+    (:func:`lce_cli.solver.stability.views_buckling`)."""
+    from lce_cli.solver.stability import views_buckling
+
+    predict = views_buckling()
+    return lambda view, state, s: predict(view, state, s).load_parameter
 
 
 class SubspacePath:

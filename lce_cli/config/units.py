@@ -214,9 +214,11 @@ def parse_quantity(value: Any, kind: QuantityKind) -> float:
     if quantity.dimensionality != kind.dimensionality:
         found = describe_dimension(quantity.dimensionality)
         raise _fail(f"{value!r} has units of {found}, {expected}")
+    from pint.errors import DimensionalityError  # pint is loaded: the registry made quantity
+
     try:
         converted = float(quantity.to(kind.si_unit).magnitude)
-    except Exception:  # a difference where a temperature is asked (delta_degC -> degC)
+    except DimensionalityError:  # same dimension, yet no conversion: delta_degC -> degC
         raise _fail(f"{value!r} is a temperature difference, not a temperature; {expected}"
                     ) from None
     if not math.isfinite(converted):

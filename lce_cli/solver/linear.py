@@ -339,12 +339,6 @@ class _Pattern:
         self.upper_slots = None if missing.size == 0 else np.flatnonzero(present).astype(index)
         self.upper_mirror = transpose[self.upper_entries]
 
-    @classmethod
-    def closure(cls, csr: sp.csr_matrix, other: _Pattern | None = None) -> _Pattern:
-        """The symmetric closure of ``csr``'s pattern (united with ``other``'s)."""
-        union = _closure_csr(csr, other)
-        return cls(csr.shape[0], union.indptr, union.indices)
-
     def ones(self) -> sp.csr_matrix:
         return sp.csr_matrix((np.ones(self.indices.size), self.indices, self.indptr),
                              shape=(self.size, self.size))
@@ -418,17 +412,14 @@ _MAX_VARIANTS = 256
 _UNION_SLACK = 0.05
 
 
-def _closure_csr(csr: sp.csr_matrix, other: _Pattern | None = None) -> sp.csr_matrix:
-    """Stand-in ones on the symmetric closure of ``csr``'s pattern, united with ``other``'s,
-    by sparse sums of positive values (nothing cancels, so SciPy prunes nothing)."""
+def _closure_csr(csr: sp.csr_matrix) -> sp.csr_matrix:
+    """Stand-in ones on the symmetric closure of ``csr``'s pattern, by a sparse sum of
+    positive values (nothing cancels, so SciPy prunes nothing)."""
     n = csr.shape[0]
     ones = sp.csr_matrix((np.ones(csr.nnz), csr.indices, csr.indptr), shape=(n, n))
-    union = ones + ones.T
-    if other is not None:
-        union = union + other.ones()
-    union = sp.csr_matrix(union)
-    union.sort_indices()
-    return union
+    closure = sp.csr_matrix(ones + ones.T)
+    closure.sort_indices()
+    return closure
 
 
 def _pattern_of(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray]:
@@ -454,18 +445,19 @@ def _pattern_of_unlocked(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray]:
     else:
         near = [m for m in same_size
                 if abs(m.indices.size - csr.nnz) <= _UNION_SLACK * m.indices.size]
-        union = _closure_csr(csr, near[0]) if near else None
+        closure = _closure_csr(csr)
+        union = sp.csr_matrix(closure + near[0].ones()) if near else None
         if union is not None and union.nnz <= (1 + _UNION_SLACK) * max(
-                near[0].indices.size, csr.nnz):
+                near[0].indices.size, closure.nnz):
             # the union replaces the old master; its variants find the union next time
-            master = _Pattern(n, union.indptr, union.indices)
+            union.sort_indices()
+            closure = union
             _forget(near[0])
-        else:
-            # a pattern of the same size and entry count that is another matrix (the
-            # bilayer's AS and SA classes: their union has 49 % more entries, and its LDL^T
-            # 2.1M entries against 1.0M, 55 ms against 20 ms, with an analysis made on one
-            # class's values re-made for the other's 8 times in a run): a master of its own
-            master = _Pattern.closure(csr)
+        # else a pattern of the same size and entry count that is another matrix (the
+        # bilayer's AS and SA classes: their union has 49 % more entries, and its LDL^T 2.1M
+        # entries against 1.0M, 55 ms against 20 ms, with an analysis made on one class's
+        # values re-made for the other's 8 times in a run): a master of its own
+        master = _Pattern(n, closure.indptr, closure.indices)
         _MASTERS.append(master)
         while len(_MASTERS) > _MAX_MASTERS:
             _forget(_MASTERS[0])  # a live factorization keeps its handle alive

@@ -76,7 +76,12 @@ import math
 import numpy as np
 
 from lce_cli.analysis.checks import Checks, postbuckling_checks
-from lce_cli.analysis.critical import PathStability, class_table, first_critical
+from lce_cli.analysis.critical import (
+    PathStability,
+    class_predictor,
+    class_table,
+    first_critical,
+)
 from lce_cli.analysis.path import PathSolvers
 from lce_cli.analysis.postbuckling import ClassWatch, Events, follow_buckled
 from lce_cli.analysis.symmetry import (
@@ -261,7 +266,7 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
     """:func:`lce_cli.analysis.critical.class_stage` with the path's own class label (the
     model without symmetry planes calls its one class ``first_mode``); ``path_label`` None:
     the path's class is not asked."""
-    from lce_cli.solver.stability import lowest_eigenpairs, views_buckling
+    from lce_cli.solver.stability import lowest_eigenpairs
 
     views = {path_label: path} if path_label is not None else {}
     views.update({label: SubspacePath(path, problem)
@@ -276,11 +281,10 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
         values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start)
         return float(values[0]), vectors[:, 0]
 
-    predict = views_buckling()  # the views share the path's prestress increment
     return ScreenedPathStability(
         path, views, lambda x, a, b, keep=None: solvers.advance(path, x, a, b, callback=keep),
         lambda x, s: solvers.newton(path, x, s, max_iterations=CORRECTOR_ITERATIONS), lowest,
-        lambda view, x, s: predict(view, x, s).load_parameter, step=solvers.step)
+        class_predictor(), step=solvers.step)
 
 
 class ScreenedPathStability(PathStability):
