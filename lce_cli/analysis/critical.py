@@ -57,7 +57,8 @@ from typing import Any
 
 import numpy as np
 
-from lce_cli.solver.errors import SolverError
+from lce_cli.solver import linear
+from lce_cli.solver.errors import LinearSolverError, SolverError
 
 # ----------------------------------------------------------------------------- sign changes
 # the one sign-change routine (Illinois), shared with the solver's locate_critical
@@ -151,11 +152,13 @@ class PathStability:
     mass, as the fundamental class, ``path`` itself).
     ``solve(state, s_from, s_to)`` advances the path (load control with cut-back);
     ``lowest(tangent, mass, shift, start)`` the lowest eigenpair above ``shift``, ARPACK
-    started from ``start`` (None: no guess).
+    started from ``start`` (None: no guess); ``linear_buckling(view, state, s)`` the
+    linearised buckling load parameter.  ``share_reference``: both also take the keywords of
+    :meth:`reference` (one factorization of K0 per class at the reference state).
     """
 
     def __init__(self, path, views: dict[str, Any], solve: Callable, newton: Callable,
-                 lowest: Callable, linear_buckling: Callable):
+                 lowest: Callable, linear_buckling: Callable, share_reference: bool = False):
         self.path, self.views = path, views
         self._solve, self._newton = solve, newton
         self._lowest, self._linear_buckling = lowest, linear_buckling
@@ -163,6 +166,10 @@ class PathStability:
         self.eigensolves = 0
         self.shift: dict[str, float | None] = {label: None for label in views}
         self._modes: dict[str, np.ndarray] = {}  # the last mode per class (eigen's start)
+        # :meth:`reference` shares K0's factorization between the eigen-solve and the
+        # prediction: ``lowest`` then takes ``factorization=`` and ``linear_buckling``
+        # ``factorization=`` and ``start=`` keywords
+        self.share_reference = share_reference
         # report(what, s): called before each path solve and eigen-solve, so a long search
         # (minutes on a 100k-unknown mesh) can show where it is; None: silent
         self.report: Callable[[str, float], None] | None = None
@@ -182,23 +189,50 @@ class PathStability:
         self._announce("path solve", s)
         return self._newton(guess, s)
 
-    def eigen(self, label: str, state, s: float) -> tuple[float, np.ndarray]:
+    def eigen(self, label: str, state, s: float, **shared) -> tuple[float, np.ndarray]:
         """The class's lowest eigenpair at (state, s), its Krylov space started from the
-        class's last mode (a search's points lie close together: the mode barely moves)."""
+        class's last mode (a search's points lie close together: the mode barely moves).
+        ``shared``: ``tangent`` and ``factorization`` of it at shift 0 (:meth:`reference`)."""
         self.eigensolves += 1
         self._announce(f"eigen-solve ({label})", s)
         view = self.views[label]
-        value, mode = self._lowest(stability_tangent(view, state, s), stability_mass(view),
-                                   self.shift[label], self._modes.get(label))
+        tangent = shared.pop("tangent", None)
+        if tangent is None:
+            tangent = stability_tangent(view, state, s)
+        shift = 0.0 if shared.get("factorization") is not None else self.shift[label]
+        value, mode = self._lowest(tangent, stability_mass(view), shift,
+                                   self._modes.get(label), **shared)
         self._modes[label] = mode
         return value, mode
 
-    def predict(self, label: str, state, s: float) -> float:
+    def predict(self, label: str, state, s: float, **shared) -> float:
         self.eigensolves += 1
         try:
-            return float(self._linear_buckling(self.views[label], state, s))
+            return float(self._linear_buckling(self.views[label], state, s, **shared))
         except SolverError:  # no positive multiplier: the prestress does not destabilise
             return math.inf
+
+    def reference(self, label: str, state) -> tuple[float, float]:
+        """(mu0, predicted) of a class at the stress-free state ``state`` (s = 0): its lowest
+        eigenvalue and its linearised buckling load parameter.  Both need K0^{-1} (shift-invert
+        Lanczos at shift 0, which lies below the spectrum of a class stable there, and
+        Arnoldi on K0^{-1} K_sigma): one factorization serves both, and Arnoldi starts from
+        the lowest mode of (K0, M), which lies close to the buckling mode.  Where K0 does not
+        factorize (a rigid-body mode left free: the eigen-solve then says so) each makes its
+        own, as before."""
+        tangent = stability_tangent(self.views[label], state, 0.0)
+        try:
+            if not self.share_reference:
+                raise LinearSolverError("not shared")
+            factorization = linear.factorize(tangent)
+        except LinearSolverError:
+            mu0, _ = self.eigen(label, state, 0.0)
+            return mu0, self.predict(label, state, 0.0)
+        mu0, mode0 = self.eigen(label, state, 0.0, tangent=tangent,
+                                factorization=factorization)
+        if not mu0 > 0:
+            return mu0, math.inf
+        return mu0, self.predict(label, state, 0.0, factorization=factorization, start=mode0)
 
 
 class _Beyond(Exception):
@@ -232,7 +266,7 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
     state0 = stability.path.initial_state()
     info = {label: ClassStability(label) for label in labels}
     for label in labels:
-        mu0, _ = stability.eigen(label, state0, 0.0)
+        mu0, predicted = stability.reference(label, state0)
         if not mu0 > 0:
             raise SolverError(f"class {label!r} is not stable at the stress-free reference state"
                               f" (lowest eigenvalue {mu0:.3e}): a rigid-body mode is not"
@@ -240,7 +274,7 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
         info[label].eigenvalue_reference = mu0
         # every eigenvalue met later lies above this shift (the prestress lowers mu from mu0)
         stability.shift[label] = -0.5 * mu0
-        info[label].predicted = stability.predict(label, state0, 0.0)
+        info[label].predicted = predicted
 
     # every (s, mu) evaluated per class: a rise of mu with s near a crossing marks an
     # imperfect path
@@ -592,12 +626,14 @@ def class_stage(path, class_problems: dict[str, Any], solvers, keep_path: bool =
     for label, problem in class_problems.items():
         views[label] = ClassView(path, problem)
 
-    def lowest(tangent, mass, shift, start=None):
-        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start)
+    def lowest(tangent, mass, shift, start=None, factorization=None):
+        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start,
+                                            factorization=factorization)
         return float(values[0]), vectors[:, 0]
 
     return PathStability(path, views, lambda x, a, b: solvers.advance(path, x, a, b),
-                         lambda x, s: solvers.newton(path, x, s), lowest, class_predictor())
+                         lambda x, s: solvers.newton(path, x, s), lowest, class_predictor(),
+                         share_reference=True)
 
 
 def class_predictor() -> Callable[[Any, np.ndarray, float], float]:
@@ -607,7 +643,7 @@ def class_predictor() -> Callable[[Any, np.ndarray, float], float]:
     from lce_cli.solver.stability import views_buckling
 
     predict = views_buckling()
-    return lambda view, state, s: predict(view, state, s).load_parameter
+    return lambda view, state, s, **shared: predict(view, state, s, **shared).load_parameter
 
 
 class SubspacePath:

@@ -298,7 +298,10 @@ class _Pattern:
     are int32 (~18 bytes per stored entry: 23 MB for the 8k-unknown 3D microvalve tangent).
     """
 
-    def __init__(self, n: int, indptr: np.ndarray, indices: np.ndarray) -> None:
+    def __init__(self, n: int, indptr: np.ndarray, indices: np.ndarray,
+                 transpose: np.ndarray | None = None) -> None:
+        """``transpose``: the position of every entry's mirror (the pattern is structurally
+        symmetric), if the caller has it (:func:`_mirror_positions`)."""
         self.size = n
         self.indptr = np.asarray(indptr, dtype=np.int64)
         self.indices = np.asarray(indices, dtype=np.int32)
@@ -308,12 +311,9 @@ class _Pattern:
         self.empty_row = bool(np.any(counts == 0))
         self.handle: _Pardiso | None = None
         index = np.int32 if nnz < 2**31 else np.int64
-        positions = sp.csr_matrix((np.arange(1, nnz + 1, dtype=np.float64), self.indices,
-                                   self.indptr), shape=(n, n))
-        transposed = positions.T.tocsr()
-        transposed.sort_indices()
-        transpose = (transposed.data - 1).astype(index)
-        del positions, transposed
+        if transpose is None:
+            transpose = _mirror_positions(n, self.indptr, self.indices)[0]
+        transpose = transpose.astype(index, copy=False)
         # upper triangle plus the full diagonal (sorted by row, then column); the source of
         # every entry is its position in the full pattern's data, -1 for an added zero diagonal
         upper = np.flatnonzero(self.indices >= self.rows)
@@ -323,12 +323,13 @@ class _Pattern:
         rows = np.concatenate([self.rows[upper], missing])
         cols = np.concatenate([self.indices[upper], missing])
         source = np.concatenate([upper, np.full(missing.size, -1)])
-        order = np.lexsort((cols, rows))
-        source = source[order]
+        if missing.size:  # else the upper entries are in CSR order already (sorted indices)
+            order = np.lexsort((cols, rows))
+            source, cols = source[order], cols[order]
         self.upper_size = source.size
         self.upper_ia = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=n))]
                                        ).astype(np.int32) + 1
-        self.upper_ja = cols[order].astype(np.int32) + 1
+        self.upper_ja = cols.astype(np.int32) + 1
         # the stored upper entries in CSR order, their mirrors, rows, columns and slots in
         # PARDISO's array (None: the array is exactly these entries, the diagonal was complete);
         # only what a factorization needs is kept (~18 bytes per stored entry)
@@ -412,6 +413,23 @@ _MAX_VARIANTS = 256
 _UNION_SLACK = 0.05
 
 
+def _mirror_positions(n: int, indptr: np.ndarray, indices: np.ndarray
+                      ) -> tuple[np.ndarray, sp.csr_matrix]:
+    """For a sorted CSR pattern: the position of the mirror (j, i) of every entry (i, j),
+    valid where the pattern is structurally symmetric, and the transposed pattern (whose
+    data are the positions) to check that with (:func:`_same_structure`)."""
+    positions = sp.csr_matrix((np.arange(indices.size, dtype=np.int64), indices, indptr),
+                              shape=(n, n))
+    transposed = positions.T.tocsr()  # SciPy's transpose-to-CSR leaves each row sorted
+    transposed.sort_indices()
+    return transposed.data, transposed
+
+
+def _same_structure(a: sp.csr_matrix, b: sp.csr_matrix) -> bool:
+    return (a.shape == b.shape and a.nnz == b.nnz and np.array_equal(a.indptr, b.indptr)
+            and np.array_equal(a.indices, b.indices))
+
+
 def _closure_csr(csr: sp.csr_matrix) -> sp.csr_matrix:
     """Stand-in ones on the symmetric closure of ``csr``'s pattern, by a sparse sum of
     positive values (nothing cancels, so SciPy prunes nothing)."""
@@ -445,6 +463,23 @@ def _pattern_of_unlocked(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray]:
     else:
         near = [m for m in same_size
                 if abs(m.indices.size - csr.nnz) <= _UNION_SLACK * m.indices.size]
+        if not near:
+            # a structurally symmetric pattern (every FE tangent's) is its own closure: its
+            # transpose, needed for the mirror positions anyway, shows it, and the master is
+            # the pattern itself with nothing missing (the closure's sparse sum and the
+            # search for missing entries took 24 of the 89 ms of a new class pattern)
+            mirror, transposed = _mirror_positions(n, csr.indptr, csr.indices)
+            if _same_structure(csr, transposed):
+                master = _Pattern(n, csr.indptr, csr.indices, transpose=mirror)
+                _MASTERS.append(master)
+                while len(_MASTERS) > _MAX_MASTERS:
+                    _forget(_MASTERS[0])
+                missing = np.empty(0, dtype=np.int64)
+                _VARIANTS[key] = (master, missing)
+                while len(_VARIANTS) > _MAX_VARIANTS:
+                    _VARIANTS.popitem(last=False)
+                _touch(master)
+                return master, csr.data
         closure = _closure_csr(csr)
         union = sp.csr_matrix(closure + near[0].ones()) if near else None
         if union is not None and union.nnz <= (1 + _UNION_SLACK) * max(

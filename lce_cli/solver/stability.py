@@ -560,14 +560,26 @@ def _geometric_stiffness(problem, state: np.ndarray, load_parameter: float,
         eps = step if step is not None else eps64 ** (1.0 / 3.0) * scale
         plus = stability_tangent(problem, state + eps * prestress, load_parameter + eps)
         minus = stability_tangent(problem, state - eps * prestress, load_parameter - eps)
-        k_sigma = (sp.csr_matrix(plus) - sp.csr_matrix(minus)) / (2.0 * eps)
+        k_sigma = _difference(plus, minus, 2.0 * eps)
     elif scheme == "forward":
         eps = step if step is not None else math.sqrt(eps64) * scale
         plus = stability_tangent(problem, state + eps * prestress, load_parameter + eps)
-        k_sigma = (sp.csr_matrix(plus) - tangent0) / eps
+        k_sigma = _difference(plus, tangent0, eps)
     else:
         raise ValueError("scheme must be 'central' or 'forward'")
     return tangent0, sp.csr_matrix(k_sigma), prestress, eps, factorization if same else None
+
+
+def _difference(a, b, divisor: float) -> sp.csr_matrix:
+    """(a - b) / divisor.  Two tangents of one problem share their CSR structure (assembled
+    on its fixed pattern): then the difference of their data arrays (SciPy's sparse
+    subtraction merges the patterns row by row: 10 ms a class on the 3D valve)."""
+    a, b = sp.csr_matrix(a, dtype=float), sp.csr_matrix(b, dtype=float)
+    if (a.shape == b.shape and a.nnz == b.nnz and np.array_equal(a.indptr, b.indptr)
+            and np.array_equal(a.indices, b.indices)):
+        return sp.csr_matrix(((a.data - b.data) / divisor, a.indices, a.indptr),
+                             shape=a.shape)
+    return (a - b) / divisor
 
 
 def _positive_real(inverse_values: np.ndarray) -> np.ndarray:
@@ -576,9 +588,16 @@ def _positive_real(inverse_values: np.ndarray) -> np.ndarray:
         & (inverse_values.real > 1e-14 * np.abs(inverse_values).max(initial=0.0))
 
 
+# Arnoldi's Krylov dimension in :func:`linear_buckling` when started from a guess of the mode
+# (the lowest mode of (K0, M)).  The 3D valve's nine predictions took 309 operator
+# applications with 20 (SciPy's default), 279 with 12, 297 with 8, 382 with 6.
+LINEAR_BUCKLING_WARM_KRYLOV = 12
+
+
 def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: int = 1, *,
                     step: float | None = None, scheme: str = "central",
-                    mass=None, prestress: np.ndarray | None = None) -> LinearBuckling:
+                    mass=None, prestress: np.ndarray | None = None, factorization=None,
+                    start: np.ndarray | None = None) -> LinearBuckling:
     """Linearised buckling about ``(state, load_parameter)`` (ABAQUS *BUCKLE analogue).
 
     Solves ``(K0 + mu K_sigma) v = 0`` for the smallest positive mu (:func:`geometric_stiffness`
@@ -593,14 +612,19 @@ def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: in
     prestress-free directions give 1/mu = 0 and never appear. Modes are M-normalized.
     ``prestress``: du1 (:func:`prestress_increment`) where the caller knows it: the class
     views of one path share the path's tangent, so their du1 is one solve
-    (:func:`views_buckling`).
+    (:func:`views_buckling`).  ``factorization``: the caller's :func:`linear.factorize` of K0
+    (the stability tangent at ``state``), e.g. the one its lowest eigenvalue at shift 0 was
+    computed with; ``start``: a guess of the mode for Arnoldi's first vector
+    (:func:`start_vector`; the lowest mode of (K0, M) lies close to the buckling mode).
     Returns :class:`LinearBuckling`; raises :class:`SolverError` if no positive mu is found.
     """
     mass = stability_mass(problem) if mass is None else mass
     tangent0, k_sigma, _, eps, solve = _geometric_stiffness(problem, state, load_parameter,
                                                              step, scheme, prestress)
     size = tangent0.shape[0]
-    if solve is None:
+    if factorization is not None:
+        solve = factorization
+    elif solve is None:
         solve = linear.factorize(tangent0)
     wanted = min(size - 2, max(2 * count + 4, 8))
     if size <= _DENSE_LIMIT or wanted < count:
@@ -613,13 +637,14 @@ def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: in
         # The largest |1/mu| first: if they hold ``count`` positive ones, those are the
         # largest positive 1/mu (any larger would be among them), so a small request is exact
         # whenever it finds enough; else the wider one.  On the 3D valve's eight classes the
-        # small request takes 21-145 operator applications against 125-208 (the same
-        # multipliers to 1e-13).
-        for request in (min(size - 2, max(2 * count, 2)), wanted):
+        # request of one takes 21-81 operator applications (309 in all) where a request of
+        # two took 21-162 (523), and the wider one 125-208 (the same multipliers to 1e-13).
+        krylov = 20 if start is None else LINEAR_BUCKLING_WARM_KRYLOV
+        for request in (min(size - 2, count), wanted):
             inverse_values, vectors = spla.eigs(
                 operator, k=request, which="LM", tol=1e-10,
-                ncv=min(size - 1, max(20, 2 * request + 1)),
-                v0=np.ones(size) / math.sqrt(size))
+                ncv=min(size - 1, max(krylov, 2 * request + 1)),
+                v0=start_vector(size, start))
             keep = _positive_real(inverse_values)
             if np.count_nonzero(keep) >= count:
                 break
@@ -645,7 +670,7 @@ def views_buckling() -> Callable:
     def owner(method) -> int:  # the problem a (bound) method belongs to
         return id(getattr(method, "__self__", method))
 
-    def predict(view, state: np.ndarray, load_parameter: float) -> LinearBuckling:
+    def predict(view, state: np.ndarray, load_parameter: float, **shared) -> LinearBuckling:
         state = np.asarray(state, dtype=float)
         key = (owner(view.tangent), owner(view.load_derivative), float(load_parameter),
                state.shape,
@@ -653,7 +678,7 @@ def views_buckling() -> Callable:
         if key not in memo:
             memo.clear()
             memo[key] = prestress_increment(view, state, load_parameter)[0]
-        return linear_buckling(view, state, load_parameter, prestress=memo[key])
+        return linear_buckling(view, state, load_parameter, prestress=memo[key], **shared)
 
     return predict
 

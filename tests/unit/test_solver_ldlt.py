@@ -278,3 +278,43 @@ def test_another_matrix_of_the_same_size_keeps_a_pattern_of_its_own(beam):
     linear.factorize(tangent, backend="pardiso")
     linear.factorize(other, backend="pardiso")
     assert linear.STATS["analyses"] == analyses + 1
+
+
+def test_a_symmetric_pattern_is_its_own_master_with_the_general_routes_arrays(beam):
+    """A structurally symmetric matrix (every FE tangent) becomes a master pattern directly,
+    its mirror positions taken from the one transpose that showed the symmetry.  Expected:
+    the same PARDISO storage, entry sources and mirrors as the general construction from the
+    symmetric closure, and nothing missing."""
+    _, _, tangent, _ = beam
+    linear.clear_cache()
+    fast, data = linear._pattern_of(tangent)
+    assert data is tangent.data or np.array_equal(data, tangent.data)
+    closure = linear._closure_csr(tangent)
+    general = linear._Pattern(closure.shape[0], closure.indptr, closure.indices)
+    for name in ("upper_ia", "upper_ja", "upper_entries", "upper_mirror", "rows", "indices"):
+        np.testing.assert_array_equal(getattr(fast, name), getattr(general, name), err_msg=name)
+    assert fast.upper_slots is None and general.upper_slots is None
+
+
+def test_an_unsymmetric_pattern_takes_the_closure(beam):
+    """A pattern that is not structurally symmetric (an explicit zero at (0, j) without its
+    mirror) still gets the symmetric closure as its master: one entry more than it has, and
+    the LDL^T solves as the dense solve of the matrix."""
+    _, _, tangent, _ = beam
+    n = tangent.shape[0]
+    j = n - 1
+    assert j not in tangent.indices[tangent.indptr[0]:tangent.indptr[1]]
+    coo = tangent.tocoo()
+    unsymmetric = sp.csr_matrix((np.append(coo.data, 0.0), (np.append(coo.row, 0),
+                                                            np.append(coo.col, j))),
+                                shape=(n, n))
+    unsymmetric.sort_indices()
+    assert unsymmetric.nnz == tangent.nnz + 1
+    linear.clear_cache()
+    pattern, _ = linear._pattern_of(unsymmetric)
+    assert pattern.indices.size == tangent.nnz + 2  # the closure adds the mirror (j, 0)
+    rhs = np.random.default_rng(2).standard_normal(n)
+    x = linear.factorize(unsymmetric, backend="pardiso" if linear.pardiso_available()
+                         else "scipy")(rhs)
+    np.testing.assert_allclose(x, np.linalg.solve(tangent.toarray(), rhs), rtol=0,
+                               atol=1e-9 * np.abs(x).max())

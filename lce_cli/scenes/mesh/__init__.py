@@ -275,16 +275,18 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
     unsymmetric = bool(getattr(path, "unsymmetric", False)) and getattr(
         path, "stability", "symmetric") == "full"
 
-    def lowest(tangent, mass, shift, start=None):
+    def lowest(tangent, mass, shift, start=None, factorization=None):
         if unsymmetric:
             return lowest_real_eigenpair(tangent, mass, shift, start)
-        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start)
+        values, vectors = lowest_eigenpairs(tangent, mass, 1, shift, start=start,
+                                            factorization=factorization)
         return float(values[0]), vectors[:, 0]
 
-    return ScreenedPathStability(
+    stage = ScreenedPathStability(
         path, views, lambda x, a, b, keep=None: solvers.advance(path, x, a, b, callback=keep),
         lambda x, s: solvers.newton(path, x, s, max_iterations=CORRECTOR_ITERATIONS), lowest,
-        class_predictor(), step=solvers.step)
+        class_predictor(), step=solvers.step, share_reference=not unsymmetric)
+    return stage
 
 
 class ScreenedPathStability(PathStability):
@@ -349,19 +351,19 @@ class ScreenedPathStability(PathStability):
                 return self.advance(self._states[start], start, s)
             return self.advance(self.path.initial_state(), 0.0, s)
 
-    def eigen(self, label: str, state, s: float):
+    def eigen(self, label: str, state, s: float, **shared):
         key = (label, float(s))
         # the reference state (s = 0) and the kept path states are each one equilibrium
         known = s == 0.0 or self._states.get(float(s)) is state
         if known and key in self._eigen:
             return self._eigen[key]
-        value = super().eigen(label, state, s)
+        value = super().eigen(label, state, s, **shared)
         if known:
             self._eigen[key] = value
         return value
 
-    def predict(self, label: str, state, s: float) -> float:
-        predicted = super().predict(label, state, s)
+    def predict(self, label: str, state, s: float, **shared) -> float:
+        predicted = super().predict(label, state, s, **shared)
         self.linear[label] = predicted
         if not 0.0 < predicted <= self.s_max:
             return predicted
