@@ -157,37 +157,75 @@ class InertiaWatch:
         self.reference: int | None = None
         self.counts: list[tuple[float, int | None]] = []
         self.bracket = None
-        self._previous = None
+        self._previous = None   # (s, state, unstable) of the last watched step
+        self._previous_exact = True  # its count is of its own state (not Newton's iterate)
+        self._earlier = None    # the step before it (a bracket may move back to it)
         self._own_untrusted = False  # this watch's own last count had perturbed pivots
+
+    def _own(self, state: np.ndarray, s: float) -> tuple | None:
+        counts = self._inertia(self._tangent_of(state, s))
+        self._own_untrusted = counts is not None and counts[2] > 0
+        return counts
 
     def __call__(self, s: float, state: np.ndarray, newton_inertia: tuple | None = None,
                  lag: int | None = None) -> int | None:
         """Count at (s, state).  ``newton_inertia``/``lag``: the counts of the LDL^T Newton
-        made for this state and how many updates before it (:class:`NewtonResult`): taken as
-        they are at lag 1 (saves a tangent and a factorization per step: 3.6 s on a
-        105k-unknown model).  Where Newton's had perturbed pivots and this watch's own count
-        had them too the last time (pivots intrinsic to the matrix family: the quadratic
-        tetrahedra's ~1e-4 of them at every state at 105k unknowns), the count here would be
-        untrusted again and is not computed."""
+        made for this state and how many updates before it (:class:`NewtonResult`).
+
+        Newton's counts are those of an iterate near the state (``lag`` updates before it;
+        a factorization kept while Newton contracts is older), so they screen: the same
+        count as the step before is taken (saves a tangent and a factorization per step: 3.6
+        s on a 105k-unknown model, and on the 3D valve, whose Newton keeps its factorization
+        for 2-5 updates, 25 of its 100 class counts), a different one is checked by the
+        state's own count.  A change so confirmed right after a screened count is checked
+        there too: if the step before already had it, the bracket is the step before that
+        (an eigenvalue that crossed between an iterate and its converged state shows one
+        step late in the screen, never earlier: the bracket then still holds the sign
+        change the eigenvalue search needs).  Where Newton's had perturbed pivots and this
+        watch's own count had them too the last time (pivots intrinsic to the matrix family:
+        the quadratic tetrahedra's ~1e-4 of them at every state at 105k unknowns), the count
+        here would be untrusted again and is not computed."""
         untrusted = newton_inertia is not None and newton_inertia[2] > 0
-        if newton_inertia is not None and ((lag == 1 and not untrusted)
-                                           or (untrusted and self._own_untrusted)):
+        exact = True
+        if newton_inertia is not None and untrusted and self._own_untrusted:
             counts = newton_inertia
+        elif newton_inertia is not None and not untrusted and lag is not None:
+            counts, exact = newton_inertia, False
         else:
-            counts = self._inertia(self._tangent_of(state, s))
-            self._own_untrusted = counts is not None and counts[2] > 0
+            counts = self._own(state, s)
+        previous = self._previous
+        known = previous is not None and previous[2] is not None
+        if (not exact and counts is not None and known and self.reference is not None
+                and counts[1] - self.reference != previous[2]):
+            counts, exact = self._own(state, s), True  # the screen saw a change: check it
         if counts is None or counts[2] > 0:  # no LDL^T, or perturbed pivots: count untrusted
-            self.counts.append((s, None))
+            self._step(s, state, None, exact)
             return None
         if self.reference is None:
             self.reference = counts[1]
         unstable = counts[1] - self.reference
-        if (self.bracket is None and self._previous is not None
-                and self._previous[2] is not None and unstable != self._previous[2]):
-            self.bracket = (self._previous, (s, state.copy(), unstable))
-        self.counts.append((s, unstable))
-        self._previous = (s, state.copy(), unstable)
+        if self.bracket is None and known and unstable != previous[2]:
+            low = previous
+            if not self._previous_exact:
+                # the step before was screened: its own count says whether it changed already
+                own = self._own(previous[1], previous[0])
+                if own is not None and own[2] == 0 and own[1] - self.reference == unstable:
+                    self.counts[-1] = (previous[0], unstable)
+                    earlier = self._earlier
+                    if earlier is not None and earlier[2] is not None \
+                            and earlier[2] != unstable:
+                        self.bracket = (earlier, (previous[0], previous[1].copy(), unstable))
+                        low = None
+            if low is not None:
+                self.bracket = (low, (s, state.copy(), unstable))
+        self._step(s, state, unstable, exact)
         return unstable
+
+    def _step(self, s: float, state: np.ndarray, unstable: int | None, exact: bool) -> None:
+        self.counts.append((s, unstable))
+        self._earlier = self._previous
+        self._previous = (s, state.copy(), unstable)
+        self._previous_exact = exact
 
 
 def locate_secondary(watch: InertiaWatch, newton: Callable, lowest: Callable,
@@ -401,5 +439,6 @@ class ClassWatch:
             watch.counts = [(a, b) for a, b in saved["counts"]]
             last = watch.counts[-1][1] if watch.counts else None
             watch._previous = (s, np.array(state, copy=True), last)
+            watch._previous_exact, watch._earlier = True, None
             if label in self.located or label in self.later:
                 watch.bracket = "located"

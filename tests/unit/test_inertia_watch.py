@@ -1,6 +1,8 @@
-"""InertiaWatch takes the counts of Newton's own LDL^T where they describe the state (lag 1,
-no perturbed pivots), and computes its own otherwise; it skips its own only where Newton's
-and its own last count both had perturbed pivots (intrinsic to the matrix family)."""
+"""InertiaWatch screens with the counts of Newton's own LDL^T (an iterate near the state, no
+perturbed pivots): an unchanged count is taken, a changed one is checked by the state's own
+count, and a change confirmed right after a screened step is checked there too; it skips its
+own only where Newton's and its own last count both had perturbed pivots (intrinsic to the
+matrix family)."""
 
 from __future__ import annotations
 
@@ -22,13 +24,45 @@ def _watch(own_counts: dict[float, tuple[int, int, int]]):
     return InertiaWatch(tangent_of, lambda counts: counts), calls
 
 
-def test_newtons_count_at_lag_1_is_taken_and_an_older_one_is_not():
-    watch, calls = _watch({0.2: (10, 3, 0)})
+def test_newtons_unchanged_count_is_taken_at_any_lag():
+    watch, calls = _watch({})
     assert watch(0.1, STATE, (10, 2, 0), 1) == 0  # the reference count: taken, no own
-    assert calls == []
-    assert watch(0.2, STATE, (10, 2, 0), 2) == 1  # a reused factorization: own count (3)
-    assert calls == [0.2]
-    assert watch.bracket is not None and watch.bracket[0][0] == 0.1
+    assert watch(0.2, STATE, (10, 2, 0), 4) == 0  # a kept factorization, the same count
+    assert calls == [] and watch.bracket is None
+
+
+def test_a_change_in_newtons_count_is_checked_by_the_states_own():
+    watch, calls = _watch({0.2: (10, 2, 0), 0.3: (10, 3, 0)})
+    watch(0.1, STATE, (10, 2, 0), 1)
+    assert watch(0.2, STATE, (10, 3, 0), 3) == 0  # a false alarm of the screen: own says 0
+    assert calls == [0.2] and watch.bracket is None
+    assert watch(0.3, STATE, (10, 3, 0), 2) == 1  # confirmed by its own count
+    assert calls == [0.2, 0.3]
+    assert watch.bracket[0][0] == 0.2 and watch.bracket[1][0] == 0.3
+
+
+def test_a_change_the_screen_saw_one_step_late_is_bracketed_where_it_happened():
+    """Newton's iterate at 0.2 lay before the crossing, its converged state after it: the
+    screen takes 0 there; at 0.3 the change shows and is confirmed, and the own count at 0.2
+    (a screened step) already has it: the bracket is (0.1, 0.2]."""
+    states = {s: np.full(2, s) for s in (0.1, 0.2, 0.3)}
+    own = {0.2: (10, 3, 0), 0.3: (10, 3, 0)}
+    calls: list[float] = []
+
+    def tangent_of(state, s):
+        calls.append(s)
+        assert np.all(state == states[s])  # each count is of that step's own state
+        return own[s]
+
+    watch = InertiaWatch(tangent_of, lambda counts: counts)
+    watch(0.1, states[0.1], (10, 2, 0), 1)
+    assert watch(0.2, states[0.2], (10, 2, 0), 2) == 0  # screened: the change not seen
+    assert watch(0.3, states[0.3], (10, 3, 0), 1) == 1
+    assert calls == [0.3, 0.2]
+    (low, x_low, n_low), (high, x_high, n_high) = watch.bracket
+    assert (low, high, n_low, n_high) == (0.1, 0.2, 0, 1)
+    assert np.all(x_low == states[0.1]) and np.all(x_high == states[0.2])
+    assert watch.counts == [(0.1, 0), (0.2, 1), (0.3, 1)]
 
 
 def test_perturbed_counts_are_skipped_only_once_the_own_ones_were_perturbed_too():
