@@ -449,6 +449,8 @@ class _FreshProcesses:
         share = str(max(1, (os.cpu_count() or 1) // workers))
         for variable in ("MKL_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
             self.environment.setdefault(variable, share)
+        if workers > 1:  # nor a second process for the figures (post.plots.draw_each)
+            self.environment.setdefault("LCE_PLOT_PROCESSES", "1")
 
     def _run(self, arguments: tuple) -> dict[str, Any]:
         from lce_cli.results._jsonable import dumps

@@ -50,14 +50,8 @@ _MARKERS = {
 @plotter("microvalve")
 def microvalve(results: Results, out_dir: Path) -> list[Path]:
     """Draw the microvalve figures that the data in ``out_dir`` supports; return their paths."""
-    out_dir = Path(out_dir)
-    drawn: list[Path] = []
-    for draw_one in (deflection_vs_temperature, contact_pressure, deformed_shapes,
-                     buckling_mode):
-        target = draw_one(results, out_dir)
-        if target is not None:
-            drawn.append(target)
-    return drawn
+    return plots.draw_each((deflection_vs_temperature, contact_pressure, deformed_shapes,
+                            buckling_mode), results, out_dir)
 
 
 # ----------------------------------------------------------------------------- data helpers

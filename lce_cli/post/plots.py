@@ -65,6 +65,114 @@ def draw(out_dir: str | Path, *, scene: str | None = None) -> list[Path]:
     return _plotter_for(name)(results, out_dir)
 
 
+# ``LCE_PLOT_PROCESSES=1``: every figure in this process (:func:`draw_each`); the sweep sets it
+# for its workers, which share the cores already
+PROCESSES_ENV = "LCE_PLOT_PROCESSES"
+# how long the figures' second process may take before this one draws its share itself
+CHILD_TIMEOUT_SECONDS = 600.0
+
+
+def draw_each(functions: Sequence[Callable[[Results, Path], Path | None]], results: Results,
+              out_dir: str | Path) -> list[Path]:
+    """Draw every ``function(results, out_dir) -> png | None``; return the files, in order.
+
+    Why two processes: Matplotlib draws on one core, and a scene's figures are independent
+    (the 3D valve's four took 1.9 s one after the other, their longest 0.7 s).  Where
+    ``os.fork`` exists and two processors are ours, a forked child draws every second
+    figure from the results already in memory (it never touches HDF5: the run's file may
+    still be open) and ends with ``os._exit`` (no atexit handler, no inherited buffer
+    flushed twice); it reports the files through a pipe.  Should it fail or not report
+    within ``CHILD_TIMEOUT_SECONDS``, this process draws its share too: a figure is never
+    lost to the split."""
+    import json
+    import os
+    import sys
+
+    out_dir = Path(out_dir)
+    functions = list(functions)
+
+    def drawn(share):
+        return [function(results, out_dir) for function in share]
+
+    if len(functions) < 2 or not _two_processes():
+        return [p for p in drawn(functions) if p is not None]
+    mine, theirs = functions[0::2], functions[1::2]
+    sys.stdout.flush()
+    sys.stderr.flush()
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: its share, the file names, and out without any cleanup
+        status = 1
+        try:
+            os.close(read_end)
+            names = [None if p is None else str(p) for p in drawn(theirs)]
+            os.write(write_end, json.dumps(names).encode())
+            status = 0
+        except BaseException:  # noqa: BLE001 - the parent draws the share instead
+            import traceback
+
+            traceback.print_exc()
+        finally:
+            os._exit(status)
+    os.close(write_end)
+    try:
+        own = drawn(mine)
+    finally:
+        child = _child_names(pid, read_end, len(theirs))
+    if child is None:
+        child = drawn(theirs)
+    ordered = [None] * len(functions)
+    ordered[0::2], ordered[1::2] = own, child
+    return [Path(p) for p in ordered if p is not None]
+
+
+def _two_processes() -> bool:
+    import os
+
+    if os.environ.get(PROCESSES_ENV, "").strip() == "1" or not hasattr(os, "fork"):
+        return False
+    try:
+        return len(os.sched_getaffinity(0)) >= 2
+    except AttributeError:  # no affinity call on this platform
+        return (os.cpu_count() or 1) >= 2
+
+
+def _child_names(pid: int, read_end: int, count: int) -> list[str | None] | None:
+    """The files the child reports, or None (it failed, or it overran and was killed)."""
+    import json
+    import os
+    import signal
+    import time
+
+    deadline = time.monotonic() + CHILD_TIMEOUT_SECONDS
+    status = None
+    try:
+        while status is None:
+            done, code = os.waitpid(pid, os.WNOHANG)
+            if done:
+                status = code
+            elif time.monotonic() > deadline:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+                warnings.warn("the figures' second process overran; drawn here instead",
+                              stacklevel=3)
+                return None
+            else:
+                time.sleep(0.01)
+        chunks = []
+        while chunk := os.read(read_end, 65536):
+            chunks.append(chunk)
+    finally:
+        os.close(read_end)
+    if not (os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0):
+        return None
+    try:
+        names = json.loads(b"".join(chunks).decode())
+    except ValueError:
+        return None
+    return names if isinstance(names, list) and len(names) == count else None
+
+
 def _plotter_for(scene: str) -> PlotFunction:
     if scene not in PLOTTERS and scene.isidentifier():
         module = f"lce_cli.post.{scene}"
