@@ -25,5 +25,6 @@ def captured(monkeypatch):
         })
         return save(figure, target)
 
+    monkeypatch.setenv(plots.PROCESSES_ENV, "1")  # figures inspected in this process
     monkeypatch.setattr(plots, "_save", record)
     return texts

@@ -73,6 +73,7 @@ def _draw_and_inspect(out: Path, monkeypatch) -> dict[str, dict]:
         seen[Path(target).name] = found
         return path
 
+    monkeypatch.setenv(plots.PROCESSES_ENV, "1")  # figures inspected in this process
     monkeypatch.setattr(plots, "_save", inspect)
     plots.draw(out)
     monkeypatch.setattr(plots, "_save", save)

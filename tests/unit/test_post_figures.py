@@ -99,6 +99,7 @@ def checked(monkeypatch):
         report[Path(target).name] = problems_of(figure)
         return save(figure, target)
 
+    monkeypatch.setenv(plots.PROCESSES_ENV, "1")  # figures inspected in this process
     monkeypatch.setattr(plots, "_save", check)
     return report
 
