@@ -125,18 +125,37 @@ class _ReducedPattern:
         self.slot = np.full(r.size, unique.size, dtype=np.intp)
         self.slot[valid[order]] = np.cumsum(first) - 1
         self._scale = None
+        self._full_rows = None  # the row of every entry, int32, once patterns restrict this one
         self._set_keys(unique, n_free)
 
     def _set_keys(self, unique: np.ndarray, n_free: int) -> None:
         """The CSR structure of the stored entries' keys row * n_free + column (ascending);
         the scaling, if set, is applied anew."""
-        self.n_free, self.nnz, self._keys = n_free, unique.size, unique
-        self.indices = (unique % n_free).astype(np.int32)
+        self._set_structure(unique // n_free, unique % n_free, n_free)
+
+    def _set_structure(self, rows: np.ndarray, cols: np.ndarray, n_free: int) -> None:
+        """The CSR structure of the stored entries (rows, cols), in ascending (row, column)
+        order; the scaling, if set, is applied anew.  The int64 keys row * n_free + column
+        are made only when asked for (:attr:`_keys`: a contact term's entries, an
+        extension, a class pattern restricted from this one): 8 bytes an entry that a
+        model without them never holds (290 MB at 205k unknowns)."""
+        self.n_free, self.nnz, self._key_cache = n_free, cols.size, None
+        self.indices = cols.astype(np.int32)
         self.indptr = np.zeros(n_free + 1, dtype=np.int64)
-        np.cumsum(np.bincount(unique // n_free, minlength=n_free), out=self.indptr[1:])
+        np.cumsum(np.bincount(rows, minlength=n_free), out=self.indptr[1:])
         self._scaled_slots = self._slot_scale = None
         if self._scale is not None:
             self.set_scaling(self._scale)
+
+    def _rows(self) -> np.ndarray:
+        return np.repeat(np.arange(self.n_free, dtype=np.int64), np.diff(self.indptr))
+
+    @property
+    def _keys(self) -> np.ndarray:
+        """row * n_free + column of every stored entry (ascending), made once asked for."""
+        if self._key_cache is None:
+            self._key_cache = self._rows() * self.n_free + self.indices
+        return self._key_cache
 
     def add_entries(self, matrix: sp.csr_matrix, rows: np.ndarray, cols: np.ndarray,
                     values: np.ndarray) -> sp.csr_matrix | None:
@@ -171,14 +190,17 @@ class _ReducedPattern:
                 return cls(assembler.local_dofs, mapping, n_free)
             full = cls(assembler.local_dofs, np.arange(assembler.size), assembler.size)
             assembler.shared_pattern = full
-        rows = mapping[full._keys // full.n_free]
-        cols = mapping[full._keys % full.n_free]
+        if full._full_rows is None:
+            full._full_rows = full._rows().astype(np.int32)
+        rows = mapping[full._full_rows]
+        cols = mapping[full.indices]
         keep = np.flatnonzero((rows >= 0) & (cols >= 0))
         pattern = cls.__new__(cls)
         lookup = np.full(full.nnz + 1, keep.size, dtype=np.intp)  # full dump slot -> the dump
         lookup[keep] = np.arange(keep.size)
-        pattern.slot, pattern._scale = lookup[full.slot], None
-        pattern._set_keys(rows[keep].astype(np.int64) * n_free + cols[keep], n_free)
+        pattern.slot, pattern._scale, pattern._full_rows = lookup[full.slot], None, None
+        # ``mapping`` numbers the free dofs in order: the kept entries stay sorted
+        pattern._set_structure(rows[keep], cols[keep], n_free)
         return pattern
 
     def extend(self, rows: np.ndarray, cols: np.ndarray) -> np.ndarray:
