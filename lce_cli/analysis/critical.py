@@ -488,10 +488,11 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
         """Locate class ``label``'s crossing between two evaluated points."""
         return locate_crossing(evaluator(label), low, high, tolerance)
 
-    def refine(label):
+    def refine(label, limit):
         """Secant from the reference and the prediction; bracket + Illinois if it strays;
-        the march from below where the path shows itself imperfect."""
-        s_pred = min(info[label].predicted, s_max)
+        the march from below where the path shows itself imperfect.  The secant and the
+        bracket search (0, ``limit``]."""
+        s_pred = min(info[label].predicted, limit)
         mu0 = info[label].eigenvalue_reference
         try:
             x_pred = stability.advance(state0, 0.0, s_pred)
@@ -508,25 +509,26 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
             if math.isfinite(info[label].predicted):
                 found = secant_crossing(evaluate, (0.0, mu0, (0.0, state0, None)),
                                         (s_pred, mu_pred, (s_pred, x_pred, mode_pred)),
-                                        tolerance, s_max)
+                                        tolerance, limit)
             if found is not None:
                 s, mu, (_, state, mode) = found
                 if mode is None:
                     mu, mode = stability.eigen(label, state, s)
                 return s, mu, state, mode, None
-            return bracket(label, (s_pred, mu_pred, x_pred, mode_pred))
+            return bracket(label, (s_pred, mu_pred, x_pred, mode_pred), limit)
         except _Beyond as beyond:
             return march(label, beyond)
 
-    def bracket(label, near):
-        """Walk from a known point to a sign change (steps of 3 % of it), then Illinois."""
+    def bracket(label, near, limit):
+        """Walk from a known point to a sign change (steps of 3 % of it, up to ``limit``),
+        then Illinois."""
         step = max(0.03 * near[0], 0.01 * s_max)
         s, mu, x, mode = near
         if mu > 0:
             while mu > 0:
-                if s >= s_max:
+                if s >= limit:
                     return None
-                s_new = min(s + step, s_max)
+                s_new = min(s + step, limit)
                 try:
                     x_new = stability.advance(x, s, s_new)
                     mu_new, mode_new = stability.eigen(label, x_new, s_new)
@@ -555,7 +557,13 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
         if result is not None and info[label].predicted > result[0] * 1.5:
             break
         tried.add(label)
-        found = refine(label)
+        # a later candidate crossing above the crossing found cannot be the first: it is
+        # searched only as far as this loop looks (1.5 times that crossing), so that a near
+        # one is still located; the verification below checks every class there anyway.
+        # Why: the additive valve's twist class (predicted inside that range, not crossing
+        # up to T_final) was walked to s_max in 1 % steps, 75 path solves and eigen-solves
+        # (11 of the run's 14.3 s)
+        found = refine(label, s_max if result is None else min(s_max, 1.5 * result[0]))
         if found is None:
             continue
         if result is None or found[0] < result[0]:

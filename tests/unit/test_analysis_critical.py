@@ -124,3 +124,16 @@ def test_locate_crossing_scalar(function, bracket, expected):
     s, f, _ = locate_crossing(evaluate, (a, function(a), a), (b, function(b), b), 1e-12)
     assert s == pytest.approx(expected, abs=1e-9)
     assert len(calls) < 40
+
+
+def test_a_later_candidate_that_never_crosses_is_searched_only_near_the_first_crossing():
+    """Class 'stiffening' is predicted at 1.2 (inside 1.5 times class 'a''s crossing at 1, so
+    it is refined), but its stiffness 1.2 - s + 0.5 s^2 never vanishes.  Expected: 'a' at
+    s = 1; the search of 'stiffening' stops at 1.5 (under 20 path solves), where walking
+    on to s_max = 3 in 3 % steps took 52."""
+    classes = {"a": (1.0, 1.0, 0.0), "stiffening": (1.2, 1.0, -0.5)}
+    result = first_critical(_stage(classes), s_max=3.0, tolerance=1e-10)
+    assert result.label == "a"
+    assert result.load_parameter == pytest.approx(1.0, abs=1e-8)
+    assert math.isinf(result.classes["stiffening"].crossing)
+    assert result.solves <= 20
