@@ -488,10 +488,11 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
         """Locate class ``label``'s crossing between two evaluated points."""
         return locate_crossing(evaluator(label), low, high, tolerance)
 
-    def refine(label, limit):
-        """Secant from the reference and the prediction; bracket + Illinois if it strays;
-        the march from below where the path shows itself imperfect.  The secant and the
-        bracket search (0, ``limit``]."""
+    def refine(label, limit, deferred):
+        """Secant from the reference and the prediction; where it strays, the class's point
+        at the prediction goes into ``deferred`` (the bracket walk, :func:`walk`, is only
+        needed if no other class crosses first); the march from below where the path shows
+        itself imperfect.  The secant searches (0, ``limit``]."""
         s_pred = min(info[label].predicted, limit)
         mu0 = info[label].eigenvalue_reference
         try:
@@ -515,7 +516,16 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
                 if mode is None:
                     mu, mode = stability.eigen(label, state, s)
                 return s, mu, state, mode, None
-            return bracket(label, (s_pred, mu_pred, x_pred, mode_pred), limit)
+        except _Beyond as beyond:
+            return march(label, beyond)
+        deferred[label] = (s_pred, mu_pred, x_pred, mode_pred)
+        return None
+
+    def walk(label, near, limit):
+        """:func:`bracket` from a deferred class's point; the march where the path shows
+        itself imperfect."""
+        try:
+            return bracket(label, near, limit)
         except _Beyond as beyond:
             return march(label, beyond)
 
@@ -551,23 +561,41 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
     candidates = sorted(labels, key=lambda label: info[label].predicted)
     result = None
     tried: set[str] = set()
+
+    def limit():
+        """How far a candidate is searched: s_max, or once a crossing is found 1.5 times it
+        (as far as the candidates are looked at: a later candidate crossing above the
+        crossing found cannot be the first, and the verification below checks every class
+        there anyway; a near one is still located)."""
+        return s_max if result is None else min(s_max, 1.5 * result[0])
+
+    # Candidates in the order of their predictions, each by its secant; one whose secant
+    # strays is deferred, and walked to its sign change (3 % steps) only if no candidate
+    # crossed by its secant.  Why: the additive valve's twist class (predicted inside the
+    # range, never crossing up to T_final) was walked to s_max, 75 path solves and
+    # eigen-solves (11 of the run's 14.3 s), and the 0.6 mm wide valve's, predicted
+    # first, 45 of them before the sideways class's secant found the crossing.
+    deferred: dict[str, tuple] = {}
     for label in candidates:
         if info[label].predicted > s_max * 1.5 and result is None:
             break
         if result is not None and info[label].predicted > result[0] * 1.5:
             break
         tried.add(label)
-        # a later candidate crossing above the crossing found cannot be the first: it is
-        # searched only as far as this loop looks (1.5 times that crossing), so that a near
-        # one is still located; the verification below checks every class there anyway.
-        # Why: the additive valve's twist class (predicted inside that range, not crossing
-        # up to T_final) was walked to s_max in 1 % steps, 75 path solves and eigen-solves
-        # (11 of the run's 14.3 s)
-        found = refine(label, s_max if result is None else min(s_max, 1.5 * result[0]))
+        found = refine(label, limit(), deferred)
         if found is None:
             continue
         if result is None or found[0] < result[0]:
             result = (found[0], label, found[2], found[3], found[1], found[4])
+        info[label].crossing = found[0]
+    for label, near in deferred.items():
+        if result is not None:
+            tried.discard(label)  # the verification judges it at the crossing found
+            continue
+        found = walk(label, near, limit())
+        if found is None:
+            continue
+        result = (found[0], label, found[2], found[3], found[1], found[4])
         info[label].crossing = found[0]
     # verification at the candidate (or at s_max when nothing was found); an extrapolated
     # crossing's state is that of its highest path point, checked at its own load parameter

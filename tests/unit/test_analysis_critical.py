@@ -137,3 +137,17 @@ def test_a_later_candidate_that_never_crosses_is_searched_only_near_the_first_cr
     assert result.load_parameter == pytest.approx(1.0, abs=1e-8)
     assert math.isinf(result.classes["stiffening"].crossing)
     assert result.solves <= 20
+
+
+def test_a_first_candidate_whose_secant_strays_waits_for_the_others():
+    """Class 'stiff' is predicted first (s = 1) but its stiffness 1 - s + 0.6 s^2 never
+    vanishes; class 'b' crosses at 1.1 and its secant finds it.  Expected: 'b' at 1.1, 'stiff'
+    judged at that crossing by the verification (positive there), in under 20 path solves;
+    walking 'stiff' to s_max = 3 first took about 70."""
+    classes = {"stiff": (1.0, 1.0, -0.6), "b": (1.1, 1.0, 0.0)}
+    result = first_critical(_stage(classes), s_max=3.0, tolerance=1e-10)
+    assert result.label == "b"
+    assert result.load_parameter == pytest.approx(1.1, abs=1e-8)
+    assert result.classes["stiff"].eigenvalue_at_critical > 0
+    assert result.solves <= 20
+
