@@ -220,19 +220,27 @@ class PathStability:
         the lowest mode of (K0, M), which lies close to the buckling mode.  Where K0 does not
         factorize (a rigid-body mode left free: the eigen-solve then says so) each makes its
         own, as before."""
-        tangent = stability_tangent(self.views[label], state, 0.0)
-        try:
-            if not self.share_reference:
-                raise LinearSolverError("not shared")
-            factorization = linear.factorize(tangent)
-        except LinearSolverError:
+        shared: dict[str, Any] = {}
+        if self.share_reference:
+            tangent = stability_tangent(self.views[label], state, 0.0)
+            try:
+                factorization = linear.factorize(tangent)
+            except LinearSolverError:
+                factorization = None
+            if factorization is not None:
+                mu0, mode0 = self.eigen(label, state, 0.0, tangent=tangent,
+                                        factorization=factorization)
+                shared = {"factorization": factorization, "start": mode0}
+        if not shared:
             mu0, _ = self.eigen(label, state, 0.0)
-            return mu0, self.predict(label, state, 0.0)
-        mu0, mode0 = self.eigen(label, state, 0.0, tangent=tangent,
-                                factorization=factorization)
         if not mu0 > 0:
             return mu0, math.inf
-        return mu0, self.predict(label, state, 0.0, factorization=factorization, start=mode0)
+        # every eigenvalue met later lies above this shift (the prestress lowers mu from
+        # mu0), the prediction's own check of its point included (the mesh scene's: with
+        # the default shift, next to zero there, the tetrahedral valve's tangent minus it
+        # was too nearly singular to solve)
+        self.shift[label] = -0.5 * mu0
+        return mu0, self.predict(label, state, 0.0, **shared)
 
 
 class _Beyond(Exception):
@@ -271,9 +279,7 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
             raise SolverError(f"class {label!r} is not stable at the stress-free reference state"
                               f" (lowest eigenvalue {mu0:.3e}): a rigid-body mode is not"
                               " removed by the supports")
-        info[label].eigenvalue_reference = mu0
-        # every eigenvalue met later lies above this shift (the prestress lowers mu from mu0)
-        stability.shift[label] = -0.5 * mu0
+        info[label].eigenvalue_reference = mu0  # (the shift -mu0 / 2 is set: reference)
         info[label].predicted = predicted
 
     # every (s, mu) evaluated per class: a rise of mu with s near a crossing marks an

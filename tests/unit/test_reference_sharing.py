@@ -59,3 +59,24 @@ def test_the_shared_reference_gives_the_unshared_answers_with_one_factorization_
             assert s_shared == pytest.approx(s_own, rel=1e-8), label
     # one factorization of K0 per class instead of two (the eigen-solve's and Arnoldi's)
     assert factorizations[True] == factorizations[False] - len(labels)
+
+
+@pytest.mark.parametrize("share", [False, True])
+def test_the_shift_is_set_before_the_prediction(model, share):
+    """The prediction may check its point with an eigen-solve (the mesh scene does): the
+    class's shift, -mu0 / 2, must be in place by then (with the default shift, next to zero
+    at that point, the tetrahedral valve's shifted tangent was too nearly singular to solve).
+    """
+    case, beam = model
+    stage = _stage(case, beam, share)
+    seen = {}
+    predict = stage.predict
+
+    def recording(label, state, s, **shared):
+        seen[label] = stage.shift[label]
+        return predict(label, state, s, **shared)
+
+    stage.predict = recording
+    label = "sideways"
+    mu0, _ = stage.reference(label, stage.path.initial_state())
+    assert seen[label] == pytest.approx(-0.5 * mu0, rel=1e-12)
