@@ -100,6 +100,17 @@ class NodalForce:
         return None
 
 
+# Element-matrix entries from which the scatter map is int32 (half the memory; bincount then
+# converts it on every assembly: 724 ms against 612 ms at 49M entries, 15.6 against 10.9 ms at
+# 1.9M).  At 205k unknowns (49M entries) the int64 map was 400 of the 3.8 GB one Newton
+# iteration peaked at; below ~70k unknowns the assembly time counts more than the memory.
+SLOT_INT32_MIN_ENTRIES = 1 << 24
+
+
+def _slot_dtype(entries: int, nnz: int) -> type:
+    return np.int32 if entries >= SLOT_INT32_MIN_ENTRIES and nnz < 2**31 - 1 else np.intp
+
+
 class _ReducedPattern:
     """Scatter map from element matrix entries to the data array of a fixed reduced CSR.
 
@@ -122,7 +133,7 @@ class _ReducedPattern:
         np.not_equal(keys[1:], keys[:-1], out=first[1:])
         unique = keys[first]
         del keys
-        self.slot = np.full(r.size, unique.size, dtype=np.intp)
+        self.slot = np.full(r.size, unique.size, dtype=_slot_dtype(r.size, unique.size))
         self.slot[valid[order]] = np.cumsum(first) - 1
         self._scale = None
         self._full_rows = None  # the row of every entry, int32, once patterns restrict this one
@@ -196,7 +207,8 @@ class _ReducedPattern:
         cols = mapping[full.indices]
         keep = np.flatnonzero((rows >= 0) & (cols >= 0))
         pattern = cls.__new__(cls)
-        lookup = np.full(full.nnz + 1, keep.size, dtype=np.intp)  # full dump slot -> the dump
+        lookup = np.full(full.nnz + 1, keep.size,  # full dump slot -> the dump
+                         dtype=_slot_dtype(full.slot.size, keep.size))
         lookup[keep] = np.arange(keep.size)
         pattern.slot, pattern._scale, pattern._full_rows = lookup[full.slot], None, None
         # ``mapping`` numbers the free dofs in order: the kept entries stay sorted
@@ -213,7 +225,8 @@ class _ReducedPattern:
         keys = np.sort(np.concatenate([self._keys, rows.astype(np.int64) * self.n_free + cols]))
         unique = keys[np.concatenate([[True], keys[1:] != keys[:-1]])]  # np.unique: 0.5 s here
         old_to_new = np.searchsorted(unique, self._keys)
-        self.slot = np.append(old_to_new, unique.size)[self.slot]  # the dump stays last
+        self.slot = np.append(old_to_new, unique.size).astype(  # the dump stays last
+            _slot_dtype(self.slot.size, unique.size))[self.slot]
         self._set_keys(unique, self.n_free)
         return old_to_new
 
@@ -360,7 +373,12 @@ class FEProblem:
         return self.reduce(vector)
 
     def tangent(self, state: np.ndarray, load_parameter: float) -> sp.csr_matrix:
-        return self.tangent_at_full(self.full_state(state, load_parameter), load_parameter)
+        """The reduced tangent.  Its element matrices are kept for other problems at the
+        same state only where the assembler has other problems (a class view asks there):
+        a model of one problem would hold them through the factorization for nothing (400 MB
+        of 4.2 GB at 205k unknowns)."""
+        return self.tangent_at_full(self.full_state(state, load_parameter), load_parameter,
+                                    keep=self.assembler.shared_pattern is not None)
 
     def step_fraction(self, state: np.ndarray, load_parameter: float,
                       predictor: np.ndarray, target: float) -> float:
@@ -394,12 +412,14 @@ class FEProblem:
                     (gap_start[deep] + allowed) / (gap_start[deep] - gap_end[deep]))))
         return fraction
 
-    def tangent_at_full(self, full: np.ndarray, load_parameter: float) -> sp.csr_matrix:
+    def tangent_at_full(self, full: np.ndarray, load_parameter: float,
+                        keep: bool = True) -> sp.csr_matrix:
         """The reduced tangent at a full dof vector, which may come from another problem on
-        the same mesh (the antisymmetric block at a symmetric state)."""
+        the same mesh (the antisymmetric block at a symmetric state); ``keep``: its element
+        matrices kept for the next problem asking at that state."""
         start = time.perf_counter()
         matrix = self._pattern.assemble(
-            self.assembler.element_matrices(full, self.fields(load_parameter)))
+            self.assembler.element_matrices(full, self.fields(load_parameter), keep=keep))
         for term in self.extra_terms:
             coo = term.tangent(full[: self._n_u], load_parameter)
             if coo is not None:

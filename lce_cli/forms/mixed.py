@@ -403,9 +403,11 @@ class MixedAssembler:
             digest.update(array.data)
         return digest.digest()
 
-    def element_matrices(self, full_state: np.ndarray, fields: ElementFields) -> np.ndarray:
+    def element_matrices(self, full_state: np.ndarray, fields: ElementFields,
+                         keep: bool = True) -> np.ndarray:
         """Element tangents (e, nl, nl) as :meth:`_element_matrices`, read-only, the last
-        ones kept (``MATRIX_CACHE_ENTRIES``) for problems that ask at the same state."""
+        ones kept (``MATRIX_CACHE_ENTRIES``) for problems that ask at the same state;
+        ``keep=False``: taken from the cache if there, not put in it."""
         key = self._digest(full_state, fields)
         for cached_key, matrices in self._matrix_cache:
             if cached_key == key:
@@ -413,6 +415,8 @@ class MixedAssembler:
                 return matrices
         matrices = self._element_matrices(full_state, fields)
         matrices.flags.writeable = False
+        if not keep:
+            return matrices
         kept, total = [(key, matrices)], matrices.nbytes
         for entry in self._matrix_cache[: self.MATRIX_CACHE_ENTRIES - 1]:
             total += entry[1].nbytes

@@ -291,11 +291,12 @@ def _equilibrate(csr: sp.csr_matrix) -> tuple[sp.csr_matrix, np.ndarray, np.ndar
 
 class _Pattern:
     """A structurally symmetric CSR pattern and what the symmetric route derives from it,
-    computed once: ``rows`` (row of every stored entry), the upper triangle with every
-    diagonal entry (PARDISO's symmetric storage needs the diagonal even where it is zero) as
-    1-based int32 arrays with the positions of the stored entries in it, and the PARDISO
-    handle whose symbolic analysis is reused (``handle``, made on first use).  Index arrays
-    are int32 (~18 bytes per stored entry: 23 MB for the 8k-unknown 3D microvalve tangent).
+    computed once: the upper triangle with every diagonal entry (PARDISO's symmetric storage
+    needs the diagonal even where it is zero) as 1-based int32 arrays with the positions of
+    the stored entries in it, and the PARDISO handle whose symbolic analysis is reused
+    (``handle``, made on first use).  Index arrays
+    are int32 (~14 bytes per stored entry: 18 MB for the 8k-unknown 3D microvalve tangent;
+    the row of an entry is a repeat of the row counts, not an array of its own).
     """
 
     def __init__(self, n: int, indptr: np.ndarray, indices: np.ndarray,
@@ -307,7 +308,7 @@ class _Pattern:
         self.indices = np.asarray(indices, dtype=np.int32)
         nnz = self.indices.size
         counts = np.diff(self.indptr)
-        self.rows = np.repeat(np.arange(n, dtype=np.int32), counts)
+        rows = np.repeat(np.arange(n, dtype=np.int32), counts)  # not kept: 4 bytes an entry
         self.empty_row = bool(np.any(counts == 0))
         self.handle: _Pardiso | None = None
         index = np.int32 if nnz < 2**31 else np.int64
@@ -316,11 +317,12 @@ class _Pattern:
         transpose = transpose.astype(index, copy=False)
         # upper triangle plus the full diagonal (sorted by row, then column); the source of
         # every entry is its position in the full pattern's data, -1 for an added zero diagonal
-        upper = np.flatnonzero(self.indices >= self.rows)
+        upper = np.flatnonzero(self.indices >= rows)
         has_diagonal = np.zeros(n, dtype=bool)
-        has_diagonal[self.rows[self.indices == self.rows]] = True
+        has_diagonal[rows[self.indices == rows]] = True
         missing = np.flatnonzero(~has_diagonal)
-        rows = np.concatenate([self.rows[upper], missing])
+        entry_rows = rows
+        rows = np.concatenate([entry_rows[upper], missing])
         cols = np.concatenate([self.indices[upper], missing])
         source = np.concatenate([upper, np.full(missing.size, -1)])
         if missing.size:  # else the upper entries are in CSR order already (sorted indices)
@@ -335,7 +337,9 @@ class _Pattern:
         # only what a factorization needs is kept (~18 bytes per stored entry)
         present = source >= 0
         self.upper_entries = source[present].astype(index)
-        self.upper_rows = self.rows[self.upper_entries]
+        # the stored upper entries per row (their rows ascend: a repeat, not an index array)
+        self.upper_row_counts = np.bincount(entry_rows[self.upper_entries], minlength=n)
+        del entry_rows
         self.upper_cols = self.indices[self.upper_entries]
         self.upper_slots = None if missing.size == 0 else np.flatnonzero(present).astype(index)
         self.upper_mirror = transpose[self.upper_entries]
@@ -380,7 +384,7 @@ class _Pattern:
         computed on the upper entries only (half the work of the full pattern);
         ``check=False``: no asymmetry (0.0), for a caller that reads the upper triangle only."""
         values = data[self.upper_entries]
-        products = scale[self.upper_rows] * scale[self.upper_cols]
+        products = np.repeat(scale, self.upper_row_counts) * scale[self.upper_cols]
         asymmetry = (float(np.max(np.abs(values - data[self.upper_mirror]) * products))
                      if values.size and check else 0.0)
         values *= products
@@ -539,8 +543,9 @@ def _symmetric_scaling(data: np.ndarray, pattern: _Pattern) -> np.ndarray:
     row_max = np.maximum.reduceat(magnitude, starts)
     for sweep in range(_RUIZ_SWEEPS):
         if sweep:
-            row_max = np.maximum.reduceat(magnitude * scale[pattern.rows]
-                                          * scale[pattern.indices], starts)
+            row_max = np.maximum.reduceat(
+                magnitude * np.repeat(scale, np.diff(pattern.indptr))
+                * scale[pattern.indices], starts)
         if np.any(row_max == 0):
             raise LinearSolverError("matrix is singular: it has an empty (all-zero) row")
         scale /= np.sqrt(row_max)

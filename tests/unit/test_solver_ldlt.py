@@ -291,7 +291,8 @@ def test_a_symmetric_pattern_is_its_own_master_with_the_general_routes_arrays(be
     assert data is tangent.data or np.array_equal(data, tangent.data)
     closure = linear._closure_csr(tangent)
     general = linear._Pattern(closure.shape[0], closure.indptr, closure.indices)
-    for name in ("upper_ia", "upper_ja", "upper_entries", "upper_mirror", "rows", "indices"):
+    for name in ("upper_ia", "upper_ja", "upper_entries", "upper_mirror", "upper_row_counts",
+                 "indices"):
         np.testing.assert_array_equal(getattr(fast, name), getattr(general, name), err_msg=name)
     assert fast.upper_slots is None and general.upper_slots is None
 

@@ -220,8 +220,8 @@ class MeshProblem(FEProblem):
             return (0.5 * (matrix + matrix.T)).tocsr()
         return matrix
 
-    def tangent_at_full(self, full: np.ndarray, load_parameter: float):
-        matrix = super().tangent_at_full(full, load_parameter)
+    def tangent_at_full(self, full: np.ndarray, load_parameter: float, keep: bool = True):
+        matrix = super().tangent_at_full(full, load_parameter, keep=keep)
         return self._stability_matrix(matrix) if self.stability_only else matrix
 
     def stability_tangent(self, state: np.ndarray, load_parameter: float):
