@@ -47,9 +47,11 @@ def child(refinement: int, route: str) -> None:
                       "mesh": {"refinement": refinement}})
     problem = microvalve.build(case).problem
     x0 = problem.initial_state()
-    matrix = problem.tangent(x0, 0.5)
     if route == "LDL^T reused":
-        linear.factorize(problem.tangent(x0, 0.55))  # the pattern's analysis
+        # the pattern's analysis, made (and its tangent let go) before the measured tangent
+        # is assembled: a Newton iteration holds one tangent, not two
+        linear.factorize(problem.tangent(x0, 0.55))
+    matrix = problem.tangent(x0, 0.5)
     built = time.perf_counter() - start
     import numpy as np
 

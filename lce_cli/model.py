@@ -100,17 +100,6 @@ class NodalForce:
         return None
 
 
-# Element-matrix entries from which the scatter map is int32 (half the memory; bincount then
-# converts it on every assembly: 724 ms against 612 ms at 49M entries, 15.6 against 10.9 ms at
-# 1.9M).  At 205k unknowns (49M entries) the int64 map was 400 of the 3.8 GB one Newton
-# iteration peaked at; below ~70k unknowns the assembly time counts more than the memory.
-SLOT_INT32_MIN_ENTRIES = 1 << 24
-
-
-def _slot_dtype(entries: int, nnz: int) -> type:
-    return np.int32 if entries >= SLOT_INT32_MIN_ENTRIES and nnz < 2**31 - 1 else np.intp
-
-
 class _ReducedPattern:
     """Scatter map from element matrix entries to the data array of a fixed reduced CSR.
 
@@ -133,7 +122,7 @@ class _ReducedPattern:
         np.not_equal(keys[1:], keys[:-1], out=first[1:])
         unique = keys[first]
         del keys
-        self.slot = np.full(r.size, unique.size, dtype=_slot_dtype(r.size, unique.size))
+        self.slot = np.full(r.size, unique.size, dtype=np.intp)
         self.slot[valid[order]] = np.cumsum(first) - 1
         self._scale = None
         self._full_rows = None  # the row of every entry, int32, once patterns restrict this one
@@ -207,8 +196,7 @@ class _ReducedPattern:
         cols = mapping[full.indices]
         keep = np.flatnonzero((rows >= 0) & (cols >= 0))
         pattern = cls.__new__(cls)
-        lookup = np.full(full.nnz + 1, keep.size,  # full dump slot -> the dump
-                         dtype=_slot_dtype(full.slot.size, keep.size))
+        lookup = np.full(full.nnz + 1, keep.size, dtype=np.intp)  # full dump slot -> the dump
         lookup[keep] = np.arange(keep.size)
         pattern.slot, pattern._scale, pattern._full_rows = lookup[full.slot], None, None
         # ``mapping`` numbers the free dofs in order: the kept entries stay sorted
@@ -225,8 +213,7 @@ class _ReducedPattern:
         keys = np.sort(np.concatenate([self._keys, rows.astype(np.int64) * self.n_free + cols]))
         unique = keys[np.concatenate([[True], keys[1:] != keys[:-1]])]  # np.unique: 0.5 s here
         old_to_new = np.searchsorted(unique, self._keys)
-        self.slot = np.append(old_to_new, unique.size).astype(  # the dump stays last
-            _slot_dtype(self.slot.size, unique.size))[self.slot]
+        self.slot = np.append(old_to_new, unique.size)[self.slot]  # the dump stays last
         self._set_keys(unique, self.n_free)
         return old_to_new
 

@@ -93,35 +93,3 @@ def test_a_term_beyond_the_element_pattern_extends_it_once():
     np.testing.assert_array_equal(patterns[0][0], patterns[1][0])
     np.testing.assert_array_equal(patterns[0][1], patterns[1][1])
 
-
-def test_the_int32_scatter_map_of_a_large_model_assembles_the_same(monkeypatch):
-    """Above SLOT_INT32_MIN_ENTRIES the scatter map is int32 (half the memory at 205k
-    unknowns); here the threshold is lowered to a small mesh: the same slots, the same
-    tangent as the int64 map, for a direct and a restricted pattern."""
-    import lce_cli.model as model
-
-    mesh = MeshHex.init_tensor(np.linspace(0, 1, 4), np.linspace(0, 0.5, 3),
-                               np.linspace(0, 0.3, 2))
-    rng = np.random.default_rng(3)
-    fixed = np.sort(rng.choice(MixedAssembler(mesh, "3d").n_u, 30, replace=False))
-
-    def patterns():
-        assembler = MixedAssembler(mesh, "3d")
-        mapping_u = Constraints(assembler.n_u, fixed).reduction_map()
-        n_free_u = int(mapping_u.max()) + 1
-        mapping = np.concatenate([mapping_u, n_free_u + np.arange(assembler.n_p)])
-        size = n_free_u + assembler.n_p
-        direct = _ReducedPattern(assembler.local_dofs, mapping, size)
-        _ReducedPattern.for_problem(assembler, mapping, size)  # the first: its own
-        restricted = _ReducedPattern.for_problem(assembler, mapping, size)
-        return assembler, direct, restricted
-
-    assembler, wide, wide_restricted = patterns()
-    monkeypatch.setattr(model, "SLOT_INT32_MIN_ENTRIES", 0)
-    _, narrow, narrow_restricted = patterns()
-    assert wide.slot.dtype == np.intp and narrow.slot.dtype == np.int32
-    assert narrow_restricted.slot.dtype == np.int32
-    matrices = rng.standard_normal((assembler.n_elements,) + (assembler.local_dofs.shape[0],) * 2)
-    for a, b in ((wide, narrow), (wide_restricted, narrow_restricted)):
-        np.testing.assert_array_equal(a.slot, b.slot)
-        assert abs(a.assemble(matrices) - b.assemble(matrices)).max() == 0.0
