@@ -257,7 +257,10 @@ class FEProblem:
         self.mapping = np.concatenate([u_map, p_map])
         self.size = n_free_u + assembler.n_p
         self.n_free_displacement = n_free_u
-        self._pattern = _ReducedPattern.for_problem(assembler, self.mapping, self.size)
+        self._pattern_made: _ReducedPattern | None = None  # :attr:`_pattern`, on first use
+        # how many problems share the assembler (a tangent's element matrices are kept for
+        # the others: :meth:`tangent`)
+        assembler.problem_count = getattr(assembler, "problem_count", 0) + 1
         self._mapped = np.flatnonzero(self.mapping >= 0)
         ne = assembler.n_elements
         self._mu = np.zeros(ne)
@@ -275,7 +278,6 @@ class FEProblem:
         pressure_scale = np.repeat(self._mu / size_e, assembler.pressure_per_element)
         self.scale = np.concatenate([np.ones(n_free_u), pressure_scale])
         self._pressure_scale = pressure_scale
-        self._pattern.set_scaling(self.scale)
         # The problem's own force scale, max(mu) * V^((d-1)/d) (N in 3D, N/m in 2D): the force
         # a unit strain of the stiffest material gives over the body's cross-section. ``norm``
         # measures residuals against it, so Newton's absolute tolerance is relative to the
@@ -359,13 +361,25 @@ class FEProblem:
         self.timing["residuals"] += 1
         return self.reduce(vector)
 
+    @property
+    def _pattern(self) -> _ReducedPattern:
+        """The tangent's CSR pattern and scatter map, made when a tangent is first assembled.
+        Why not at construction: a problem that never assembles one (the microvalve's output
+        model, whose mesh and size the run reports) pays nothing for it (60 ms at 8k
+        unknowns, a sort of every element-matrix entry)."""
+        if self._pattern_made is None:
+            pattern = _ReducedPattern.for_problem(self.assembler, self.mapping, self.size)
+            pattern.set_scaling(self.scale)
+            self._pattern_made = pattern
+        return self._pattern_made
+
     def tangent(self, state: np.ndarray, load_parameter: float) -> sp.csr_matrix:
         """The reduced tangent.  Its element matrices are kept for other problems at the
         same state only where the assembler has other problems (a class view asks there):
         a model of one problem would hold them through the factorization for nothing (400 MB
         of 4.2 GB at 205k unknowns)."""
         return self.tangent_at_full(self.full_state(state, load_parameter), load_parameter,
-                                    keep=self.assembler.shared_pattern is not None)
+                                    keep=self.assembler.problem_count > 1)
 
     def step_fraction(self, state: np.ndarray, load_parameter: float,
                       predictor: np.ndarray, target: float) -> float:

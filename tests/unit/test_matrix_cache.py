@@ -29,7 +29,7 @@ def _state(problem):
 def test_a_lone_problem_keeps_no_element_matrices(case):
     problem = microvalve.build(case).problem
     assembler = problem.assembler
-    assert assembler.shared_pattern is None  # the only problem on its assembler
+    assert assembler.problem_count == 1  # the only problem on its assembler
     state = _state(problem)
     first = problem.tangent(state, 0.3)
     assert assembler._matrix_cache == []
@@ -45,7 +45,7 @@ def test_the_classes_of_one_assembler_share_the_element_matrices(case):
     classes = model.classes()
     path, other = model.problem(classes[0]), model.problem(classes[1])
     assembler = path.assembler
-    assert assembler.shared_pattern is not None
+    assert assembler.problem_count == 2
     state = _state(path)
     path.tangent(state, 0.3)
     hits = assembler.matrix_cache_hits
