@@ -258,9 +258,7 @@ class FEProblem:
         self.size = n_free_u + assembler.n_p
         self.n_free_displacement = n_free_u
         self._pattern_made: _ReducedPattern | None = None  # :attr:`_pattern`, on first use
-        # how many problems share the assembler (a tangent's element matrices are kept for
-        # the others: :meth:`tangent`)
-        assembler.problem_count = getattr(assembler, "problem_count", 0) + 1
+        assembler.problem_count += 1  # a tangent's element matrices are kept for the others
         self._mapped = np.flatnonzero(self.mapping >= 0)
         ne = assembler.n_elements
         self._mu = np.zeros(ne)

@@ -203,6 +203,9 @@ class MixedAssembler:
         self.shared_pattern = None
         self.problem_patterns = 0
         self.shared_mass = None
+        # the problems made on this assembler (lce_cli.model.FEProblem counts itself): with
+        # more than one, a tangent's element matrices are kept for the others at that state
+        self.problem_count = 0
 
     # ------------------------------------------------------------------ helpers
     @property

@@ -294,9 +294,9 @@ class _Pattern:
     computed once: the upper triangle with every diagonal entry (PARDISO's symmetric storage
     needs the diagonal even where it is zero) as 1-based int32 arrays with the positions of
     the stored entries in it, and the PARDISO handle whose symbolic analysis is reused
-    (``handle``, made on first use).  Index arrays
-    are int32 (~14 bytes per stored entry: 18 MB for the 8k-unknown 3D microvalve tangent;
-    the row of an entry is a repeat of the row counts, not an array of its own).
+    (``handle``, made on first use).  Index arrays are int32 (~14 bytes per stored entry:
+    18 MB for the 8k-unknown 3D microvalve tangent; the row of an entry is a repeat of the
+    row counts, not an array of its own).
     """
 
     def __init__(self, n: int, indptr: np.ndarray, indices: np.ndarray,
@@ -308,7 +308,7 @@ class _Pattern:
         self.indices = np.asarray(indices, dtype=np.int32)
         nnz = self.indices.size
         counts = np.diff(self.indptr)
-        rows = np.repeat(np.arange(n, dtype=np.int32), counts)  # not kept: 4 bytes an entry
+        entry_rows = np.repeat(np.arange(n, dtype=np.int32), counts)  # not kept: 4 B an entry
         self.empty_row = bool(np.any(counts == 0))
         self.handle: _Pardiso | None = None
         index = np.int32 if nnz < 2**31 else np.int64
@@ -317,11 +317,10 @@ class _Pattern:
         transpose = transpose.astype(index, copy=False)
         # upper triangle plus the full diagonal (sorted by row, then column); the source of
         # every entry is its position in the full pattern's data, -1 for an added zero diagonal
-        upper = np.flatnonzero(self.indices >= rows)
+        upper = np.flatnonzero(self.indices >= entry_rows)
         has_diagonal = np.zeros(n, dtype=bool)
-        has_diagonal[rows[self.indices == rows]] = True
+        has_diagonal[entry_rows[self.indices == entry_rows]] = True
         missing = np.flatnonzero(~has_diagonal)
-        entry_rows = rows
         rows = np.concatenate([entry_rows[upper], missing])
         cols = np.concatenate([self.indices[upper], missing])
         source = np.concatenate([upper, np.full(missing.size, -1)])
@@ -332,9 +331,9 @@ class _Pattern:
         self.upper_ia = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=n))]
                                        ).astype(np.int32) + 1
         self.upper_ja = cols.astype(np.int32) + 1
-        # the stored upper entries in CSR order, their mirrors, rows, columns and slots in
-        # PARDISO's array (None: the array is exactly these entries, the diagonal was complete);
-        # only what a factorization needs is kept (~18 bytes per stored entry)
+        # the stored upper entries in CSR order, their mirrors, row counts, columns and slots
+        # in PARDISO's array (None: the array is exactly these entries, the diagonal was
+        # complete); only what a factorization needs is kept
         present = source >= 0
         self.upper_entries = source[present].astype(index)
         # the stored upper entries per row (their rows ascend: a repeat, not an index array)
@@ -421,7 +420,7 @@ def _mirror_positions(n: int, indptr: np.ndarray, indices: np.ndarray
                       ) -> tuple[np.ndarray, sp.csr_matrix]:
     """For a sorted CSR pattern: the position of the mirror (j, i) of every entry (i, j),
     valid where the pattern is structurally symmetric, and the transposed pattern (whose
-    data are the positions) to check that with (:func:`_same_structure`)."""
+    data are the positions) to check that with (:func:`same_structure`)."""
     positions = sp.csr_matrix((np.arange(indices.size, dtype=np.int64), indices, indptr),
                               shape=(n, n))
     transposed = positions.T.tocsr()  # SciPy's transpose-to-CSR leaves each row sorted
@@ -429,7 +428,8 @@ def _mirror_positions(n: int, indptr: np.ndarray, indices: np.ndarray
     return transposed.data, transposed
 
 
-def _same_structure(a: sp.csr_matrix, b: sp.csr_matrix) -> bool:
+def same_structure(a: sp.csr_matrix, b: sp.csr_matrix) -> bool:
+    """Whether two CSR matrices store the same entries in the same order."""
     return (a.shape == b.shape and a.nnz == b.nnz and np.array_equal(a.indptr, b.indptr)
             and np.array_equal(a.indices, b.indices))
 
@@ -465,47 +465,46 @@ def _pattern_of_unlocked(csr: sp.csr_matrix) -> tuple[_Pattern, np.ndarray]:
     if missing is not None:
         master = same_size[0]
     else:
-        near = [m for m in same_size
-                if abs(m.indices.size - csr.nnz) <= _UNION_SLACK * m.indices.size]
-        if not near:
-            # a structurally symmetric pattern (every FE tangent's) is its own closure: its
-            # transpose, needed for the mirror positions anyway, shows it, and the master is
-            # the pattern itself with nothing missing (the closure's sparse sum and the
-            # search for missing entries took 24 of the 89 ms of a new class pattern)
-            mirror, transposed = _mirror_positions(n, csr.indptr, csr.indices)
-            if _same_structure(csr, transposed):
-                master = _Pattern(n, csr.indptr, csr.indices, transpose=mirror)
-                _MASTERS.append(master)
-                while len(_MASTERS) > _MAX_MASTERS:
-                    _forget(_MASTERS[0])
-                missing = np.empty(0, dtype=np.int64)
-                _VARIANTS[key] = (master, missing)
-                while len(_VARIANTS) > _MAX_VARIANTS:
-                    _VARIANTS.popitem(last=False)
-                _touch(master)
-                return master, csr.data
-        closure = _closure_csr(csr)
-        union = sp.csr_matrix(closure + near[0].ones()) if near else None
-        if union is not None and union.nnz <= (1 + _UNION_SLACK) * max(
-                near[0].indices.size, closure.nnz):
-            # the union replaces the old master; its variants find the union next time
-            union.sort_indices()
-            closure = union
-            _forget(near[0])
-        # else a pattern of the same size and entry count that is another matrix (the
-        # bilayer's AS and SA classes: their union has 49 % more entries, and its LDL^T 2.1M
-        # entries against 1.0M, 55 ms against 20 ms, with an analysis made on one class's
-        # values re-made for the other's 8 times in a run): a master of its own
-        master = _Pattern(n, closure.indptr, closure.indices)
+        master, missing = _new_master(csr, same_size)
         _MASTERS.append(master)
         while len(_MASTERS) > _MAX_MASTERS:
             _forget(_MASTERS[0])  # a live factorization keeps its handle alive
-        missing = master.locate(csr)
     _VARIANTS[key] = (master, missing)
     while len(_VARIANTS) > _MAX_VARIANTS:
         _VARIANTS.popitem(last=False)
     _touch(master)
     return master, master.embed(csr, missing)
+
+
+def _new_master(csr: sp.csr_matrix, same_size: list[_Pattern]) -> tuple[_Pattern, np.ndarray]:
+    """A master pattern for ``csr`` (none of ``same_size`` holds it) and the entries of it
+    that ``csr`` lacks."""
+    n = csr.shape[0]
+    near = [m for m in same_size
+            if abs(m.indices.size - csr.nnz) <= _UNION_SLACK * m.indices.size]
+    if not near:
+        # a structurally symmetric pattern (every FE tangent's) is its own closure: its
+        # transpose, needed for the mirror positions anyway, shows it, and the master is the
+        # pattern itself with nothing missing (the closure's sparse sum and the search for
+        # missing entries took 24 of the 89 ms of a new class pattern)
+        mirror, transposed = _mirror_positions(n, csr.indptr, csr.indices)
+        if same_structure(csr, transposed):
+            return (_Pattern(n, csr.indptr, csr.indices, transpose=mirror),
+                    np.empty(0, dtype=np.int64))
+    closure = _closure_csr(csr)
+    union = sp.csr_matrix(closure + near[0].ones()) if near else None
+    if union is not None and union.nnz <= (1 + _UNION_SLACK) * max(near[0].indices.size,
+                                                                   closure.nnz):
+        # the union replaces the old master; its variants find the union next time
+        union.sort_indices()
+        closure = union
+        _forget(near[0])
+    # else a pattern of the same size and entry count that is another matrix (the bilayer's
+    # AS and SA classes: their union has 49 % more entries, and its LDL^T 2.1M entries against
+    # 1.0M, 55 ms against 20 ms, with an analysis made on one class's values re-made for the
+    # other's 8 times in a run): a master of its own
+    master = _Pattern(n, closure.indptr, closure.indices)
+    return master, master.locate(csr)
 
 
 def _forget(master: _Pattern) -> None:

@@ -575,8 +575,7 @@ def _difference(a, b, divisor: float) -> sp.csr_matrix:
     on its fixed pattern): then the difference of their data arrays (SciPy's sparse
     subtraction merges the patterns row by row: 10 ms a class on the 3D valve)."""
     a, b = sp.csr_matrix(a, dtype=float), sp.csr_matrix(b, dtype=float)
-    if (a.shape == b.shape and a.nnz == b.nnz and np.array_equal(a.indptr, b.indptr)
-            and np.array_equal(a.indices, b.indices)):
+    if linear.same_structure(a, b):
         return sp.csr_matrix(((a.data - b.data) / divisor, a.indices, a.indptr),
                              shape=a.shape)
     return (a - b) / divisor

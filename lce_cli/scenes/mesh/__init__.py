@@ -282,11 +282,10 @@ def class_stage(path, path_label: str | None, class_problems: dict, solvers
                                             factorization=factorization)
         return float(values[0]), vectors[:, 0]
 
-    stage = ScreenedPathStability(
+    return ScreenedPathStability(
         path, views, lambda x, a, b, keep=None: solvers.advance(path, x, a, b, callback=keep),
         lambda x, s: solvers.newton(path, x, s, max_iterations=CORRECTOR_ITERATIONS), lowest,
         class_predictor(), step=solvers.step, share_reference=not unsymmetric)
-    return stage
 
 
 class ScreenedPathStability(PathStability):
