@@ -44,6 +44,20 @@ Southwell estimate (a = s_c a / s - a0 through the two highest points) as an ind
 check.  A perfect problem meets neither sign, and its search is the one above, call for call
 (its numbers to the last digit).
 
+**Screening on a coarse mesh.**  A scene with an error estimate solves the search on a
+coarser companion mesh anyway; run there over every class first, it tells which classes the
+fine mesh must search at all (:func:`screened_classes`).  A class is screened out when, on
+the coarse mesh, it has no crossing, its prediction lies at least
+``SCREEN_PREDICTION_FACTOR`` times beyond the first crossing, and its lowest eigenvalue at
+that crossing is still at least ``SCREEN_EIGENVALUE_FRACTION`` of its value at the reference
+state: to become critical on the fine mesh its eigenvalue would have to fall four times as
+far as the coarse mesh says.  The fine search then runs over the rest, and
+:func:`screening_holds` checks the premise afterwards (the first crossing moved by at most
+``SCREEN_TRUST`` of itself between the meshes, ten times less than the margin); where it
+does not hold, the fine mesh searches every class.  On the 3D valve seven of its eight
+classes are screened out (coarse eigenvalue ratios 0.50-1.00 at the crossing, predictions
+1.9-9 times it).
+
 :func:`locate_crossing` is the one sign-change routine of the package (Illinois regula falsi
 on a scalar function of the load parameter, each evaluation a Newton solve of the path).
 """
@@ -654,6 +668,39 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
                           extrapolation_change=imperfect.change,
                           imperfection_reason=imperfect.reason,
                           amplitudes=imperfect.amplitudes, southwell=imperfect.southwell)
+
+
+# screening (module docstring): margins a class must clear on the coarse mesh to skip the fine
+# search, and the largest relative move of the first crossing between the meshes for which
+# that margin is trusted
+SCREEN_PREDICTION_FACTOR = 1.5
+SCREEN_EIGENVALUE_FRACTION = 0.25
+SCREEN_TRUST = 0.05
+
+
+def screened_classes(coarse: CriticalResult) -> list[str]:
+    """The classes the fine mesh need not search, judged on a coarse mesh's ``coarse``
+    result (module docstring): none where the coarse mesh found no crossing (the fine mesh
+    must then show "no instability" in every class itself)."""
+    if not coarse.found:
+        return []
+    s_c = coarse.load_parameter
+    screened = []
+    for label, info in coarse.classes.items():
+        ratio = info.eigenvalue_at_critical / info.eigenvalue_reference \
+            if info.eigenvalue_reference > 0 else math.nan
+        if (label != coarse.label and not math.isfinite(info.crossing)
+                and info.predicted >= SCREEN_PREDICTION_FACTOR * s_c
+                and math.isfinite(ratio) and ratio >= SCREEN_EIGENVALUE_FRACTION):
+            screened.append(label)
+    return screened
+
+
+def screening_holds(fine: CriticalResult, coarse: CriticalResult) -> bool:
+    """True if a fine search over the unscreened classes confirms the coarse mesh's premise:
+    it found a crossing, within ``SCREEN_TRUST`` (relative) of the coarse one."""
+    return fine.found and coarse.found and abs(fine.load_parameter - coarse.load_parameter) \
+        <= SCREEN_TRUST * abs(fine.load_parameter)
 
 
 def class_stage(path, class_problems: dict[str, Any], solvers, keep_path: bool = True

@@ -116,7 +116,7 @@ class Section(BaseModel):
     """Base for every section: unknown keys are errors, assignments are re-validated."""
 
     # allow_inf_nan=False: .nan, .inf or 1e400 in a float field is a mistake, never a value
-    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False)
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False, defer_build=True)
 
 
 class LCE(Section):
@@ -288,6 +288,11 @@ class Analysis(Section):
     stop_after: Literal["none", "critical"] = Field(
         "none", description="none: the whole analysis; critical: stop once T_critical (all "
         "symmetry classes) and its error estimate are known (lce run --until critical)"
+    )
+    class_screening: Literal["coarse", "none"] = Field(
+        "coarse", description="microvalve: coarse (the symmetry classes the coarser "
+        "error-estimate mesh shows far from critical are not searched on the fine mesh; "
+        "checked afterwards) or none (every class searched on the fine mesh)"
     )
     imperfection: float = Field(
         2.5e-3, ge=0, description="imperfection amplitude A0 / scene thickness (0 = perfect)"

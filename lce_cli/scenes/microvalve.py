@@ -43,7 +43,17 @@ import numpy as np
 from skfem import MeshHex, MeshQuad
 
 from lce_cli.analysis.checks import Checks, postbuckling_checks
-from lce_cli.analysis.critical import ClassView, class_stage, class_table, first_critical
+from lce_cli.analysis.critical import (
+    SCREEN_EIGENVALUE_FRACTION,
+    SCREEN_PREDICTION_FACTOR,
+    SCREEN_TRUST,
+    ClassView,
+    class_stage,
+    class_table,
+    first_critical,
+    screened_classes,
+    screening_holds,
+)
 from lce_cli.analysis.path import PathSolvers
 from lce_cli.analysis.postbuckling import ClassWatch, Events, follow_buckled
 from lce_cli.analysis.symmetry import (
@@ -436,6 +446,42 @@ def _sides(case) -> list[str]:
     return ["plus"] if case.analysis.branch > 0 else ["minus"]
 
 
+def _searched_critical(scene: Scene, case, recorder, checks: Checks):
+    """(fine, coarse, ratio): the critical point searched on the fine mesh over the classes
+    the coarse companion mesh does not screen out (``analysis.class_screening: coarse``,
+    :func:`~lce_cli.analysis.critical.screened_classes`), the coarse search over every class
+    (None with ``none``), and the meshes' size ratio.  Why: seven of the 3D valve's eight
+    classes lie far from critical, and each costs the fine mesh a pattern, factorizations and
+    Krylov solves that the coarse mesh does for a sixth of the time."""
+    load = scene.load
+    coarse_counts, ratio = coarser(case)
+    coarse, screened = None, []
+    if case.analysis.class_screening == "coarse":
+        recorder.stage("symmetry classes on the coarser mesh (screening, error estimate)", 0.0)
+        coarse = critical_point(case, counts=coarse_counts, load=load)
+        coarse["class_table"] = class_table(coarse["result"], load.temperature_at)
+        scene.info["problems"] += coarse["problems"]
+        screened = screened_classes(coarse["result"])
+    recorder.stage("critical point (all symmetry classes)" if not screened else
+                   "critical point (the classes the coarser mesh keeps)", 0.0)
+    labels = [c for c in coarse["class_table"] if c not in screened] if screened else None
+    fine = critical_point(case, load=load, labels=labels)
+    if screened and not screening_holds(fine["result"], coarse["result"]):
+        checks.note("class screening distrusted: the first crossing moved from s ="
+                    f" {coarse['s_critical']:.6g} (coarser mesh) to {fine['s_critical']:.6g},"
+                    f" more than {SCREEN_TRUST:.0%}: every class searched on the fine mesh")
+        scene.info["problems"] += fine["problems"]
+        fine, screened = critical_point(case, load=load), []
+    elif screened:
+        checks.note(f"{len(screened)} of {len(coarse['class_table'])} symmetry classes judged on"
+                    f" the coarser mesh only ({', '.join(screened)}): no crossing, predictions"
+                    f" >= {SCREEN_PREDICTION_FACTOR:g}x the first crossing and lowest"
+                    f" eigenvalues there >= {SCREEN_EIGENVALUE_FRACTION:g}x their reference"
+                    " values (analysis.class_screening: none searches all on the fine mesh)")
+    fine["screened"] = screened
+    return fine, coarse, ratio
+
+
 def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dict) -> dict:
     """T_critical over every class with its two-mesh error estimate, and the Euler references
     for the critical mode's direction (``quantities`` filled as they are known)."""
@@ -447,12 +493,16 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
         for note in fine["notes"]:
             checks.note(note)
         return fine
-    recorder.stage("critical point (all symmetry classes)", 0.0)
-    fine = critical_point(case, load=load)
-    fine["class_table"] = class_table(fine["result"], load.temperature_at)
+    fine, coarse, ratio = _searched_critical(scene, case, recorder, checks)
+    label = fine["critical_mode"]
+    fine["class_table"] = {c: {**row, "mesh": "fine"} for c, row in
+                           class_table(fine["result"], load.temperature_at).items()}
+    for screened in fine["screened"]:  # judged on the coarse mesh only: its numbers, so marked
+        fine["class_table"][screened] = {**coarse["class_table"][screened], "mesh": "coarse"}
+    fine["class_table"] = {c: fine["class_table"][c] for c in coarse["class_table"]
+                           if c in fine["class_table"]} if coarse else fine["class_table"]
     for note in fine["notes"]:
         checks.note(note)
-    label = fine["critical_mode"]
     quantities["T_critical_linear"] = fine["T_critical_linear"]
     quantities["T_critical"] = fine["T_critical"]
     fine["class"] = fine["classes"].get(label) if label else None
@@ -471,13 +521,16 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
                     f" lowest eigenvalue of every symmetry class ({', '.join(fine['views'])})"
                     " stays positive")
     else:
-        recorder.stage("critical point on the coarser mesh (error estimate)", 0.0)
-        coarse_counts, ratio = coarser(case)
-        coarse = critical_point(case, counts=coarse_counts, load=load, labels=[label])
-        scene.info["problems"] += coarse["problems"]
-        quantities["T_critical_coarse"] = coarse["T_critical"]
+        crossing = coarse["result"].classes[label].crossing if coarse else math.inf
+        if not math.isfinite(crossing):  # the coarse mesh has not located this class's
+            recorder.stage("critical point on the coarser mesh (error estimate)", 0.0)
+            alone = critical_point(case, counts=coarser(case)[0], load=load, labels=[label])
+            scene.info["problems"] += alone["problems"]
+            crossing = alone["s_critical"]
+        T_coarse = load.temperature_at(crossing) if math.isfinite(crossing) else math.nan
+        quantities["T_critical_coarse"] = T_coarse
         quantities["T_critical_error_estimate"] = abs(
-            fine["T_critical"] - coarse["T_critical"]) / (ratio**ORDER_GRADED - 1.0)
+            fine["T_critical"] - T_coarse) / (ratio**ORDER_GRADED - 1.0)
     scene.info["problems"] += fine["problems"]
     from lce_cli.solver import linear
 
