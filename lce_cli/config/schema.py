@@ -116,7 +116,10 @@ class Section(BaseModel):
     """Base for every section: unknown keys are errors, assignments are re-validated."""
 
     # allow_inf_nan=False: .nan, .inf or 1e400 in a float field is a mistake, never a value
-    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False, defer_build=True)
+    # defer_build: a model's validator is built when first used, not at import: a run uses
+    # one scene's case of the five (import of this module 60-89 ms -> 38-40 ms)
+    model_config = ConfigDict(extra="forbid", validate_assignment=True, allow_inf_nan=False,
+                              defer_build=True)
 
 
 class LCE(Section):
