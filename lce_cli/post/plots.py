@@ -81,7 +81,8 @@ def draw_each(functions: Sequence[Callable[[Results, Path], Path | None]], resul
     ``os.fork`` exists and two processors are ours, a forked child draws every second
     figure from the results already in memory (it never touches HDF5: the run's file may
     still be open) and ends with ``os._exit`` (no atexit handler, no inherited buffer
-    flushed twice); it reports the files through a pipe.  Should it fail or not report
+    flushed twice); it reports the files through a pipe.  Matplotlib is imported before the
+    fork, so the child does not import it again.  Should it fail or not report
     within ``CHILD_TIMEOUT_SECONDS``, this process draws its share too: a figure is never
     lost to the split."""
     import json
@@ -97,6 +98,7 @@ def draw_each(functions: Sequence[Callable[[Results, Path], Path | None]], resul
     if len(functions) < 2 or not _two_processes():
         return [p for p in drawn(functions) if p is not None]
     mine, theirs = functions[0::2], functions[1::2]
+    _figure()  # Matplotlib imported before the fork: the child inherits it (0.4-0.8 s less)
     sys.stdout.flush()
     sys.stderr.flush()
     read_end, write_end = os.pipe()
