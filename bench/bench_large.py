@@ -3,8 +3,10 @@
 The microvalve's 3D model at mesh refinement 6 (195k unknowns, Q2/P1disc, the 1/8 model at
 the heated state s = 0.5): each route runs in its own process, which builds the tangent, then
 factorizes it once and solves twice (an iteration), and reports the seconds of each part and
-its peak resident memory (``ru_maxrss``) and its resident memory just before the
-factorization, so the factorization's own share is the difference.  Routes:
+its peak resident memory (``ru_maxrss``) and its resident memory before the iteration's
+tangent is assembled, so the iteration's own share is the difference.  As in Newton the
+tangent is assembled into the factorization's call, which holds nothing of it but the scaled
+upper copy PARDISO reads.  Routes:
 
 * ``LU``: PARDISO's general LU (``mtype 11``, row/column equilibration), the route every
   factorization took before the symmetric one;
@@ -51,22 +53,30 @@ def child(refinement: int, route: str) -> None:
         # the pattern's analysis, made (and its tangent let go) before the measured tangent
         # is assembled: a Newton iteration holds one tangent, not two
         linear.factorize(problem.tangent(x0, 0.55))
-    matrix = problem.tangent(x0, 0.5)
     built = time.perf_counter() - start
     import numpy as np
 
-    rhs = np.random.default_rng(0).standard_normal(matrix.shape[0])
-    before = _resident_kib()  # now, not the peak: the building's transients are gone
-    start = time.perf_counter()
-    solve = linear.factorize(matrix, backend="pardiso", symmetric=False if route == "LU"
-                             else None)
-    factor = time.perf_counter() - start
+    rhs = np.random.default_rng(0).standard_normal(problem.size)
+    before = _resident_kib()  # the model, before the iteration's tangent exists
+    # as Newton does: the tangent is assembled into the call, so nothing but the
+    # factorization holds it (it lets the values go before the numeric phase)
+    marks = {}
+
+    def tangent():
+        matrix = problem.tangent(x0, 0.5)
+        marks["assembled"] = time.perf_counter()
+        return matrix
+
+    solve = linear.factorize(tangent(), backend="pardiso",
+                             symmetric=False if route == "LU" else None)
+    factor = time.perf_counter() - marks["assembled"]
     start = time.perf_counter()
     x = solve(rhs)
     solve(rhs)
     solves = time.perf_counter() - start
-    residual = float(np.linalg.norm(matrix @ x - rhs) / np.linalg.norm(rhs))
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    matrix = problem.tangent(x0, 0.5)  # for the check only, after the peak was read
+    residual = float(np.linalg.norm(matrix @ x - rhs) / np.linalg.norm(rhs))
     print(json.dumps({"unknowns": matrix.shape[0], "nonzeros": matrix.nnz, "built": built,
                       "factor": factor, "two_solves": solves, "residual": residual,
                       "peak_kib": peak, "before_kib": before}))
@@ -81,7 +91,7 @@ def main(argv=None) -> None:
         child(args.refinement, args.child)
         return
     print(f"{'route':<14} {'unknowns':>9} {'factor s':>9} {'2 solves s':>10} {'iteration s':>11}"
-          f" {'peak GB':>8} {'factor GB':>9} {'residual':>9}")
+          f" {'peak GB':>8} {'iter. GB':>9} {'residual':>9}")
     for route in ("LU", "LDL^T", "LDL^T reused"):
         done = subprocess.run([sys.executable, __file__, "--refinement", str(args.refinement),
                                "--child", route], capture_output=True, text=True)
@@ -95,7 +105,8 @@ def main(argv=None) -> None:
               f" {(row['peak_kib'] - row['before_kib']) / gb:>9.2f} {row['residual']:>9.1e}",
               flush=True)
     print("\niteration = factor + 2 solves; peak GB: the process (tangent and model included);"
-          " factor GB: the peak less the resident memory before the factorization.")
+          " iter. GB: the peak less the model's memory (the iteration's tangent and"
+          " factorization).")
 
 
 if __name__ == "__main__":

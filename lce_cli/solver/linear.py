@@ -990,12 +990,19 @@ def _checked_solve(csr: sp.csr_matrix, scale: np.ndarray, handle: _Pardiso, slot
     return solve
 
 
-def _factorize_symmetric(csr: sp.csr_matrix, pattern: _Pattern, scale: np.ndarray,
-                         upper: np.ndarray, name: str) -> Factorization:
+def _factorize_symmetric(csr: sp.csr_matrix | Callable[[], sp.csr_matrix | None],
+                         pattern: _Pattern, scale: np.ndarray, upper: np.ndarray,
+                         name: str) -> Factorization:
     """PARDISO's LDL^T of D A D, or (scipy, or PARDISO perturbed a pivot) SuperLU of the
-    row/column-equilibrated A exactly as on the LU route, with the inertia from D A D."""
+    row/column-equilibrated A exactly as on the LU route, with the inertia from D A D.
+    ``csr``: A, or (the PARDISO route) ``() -> A | None`` (None: the caller let A go; a
+    fallback then rebuilds it from the upper copy: :func:`factorize`)."""
     if name == "pardiso":
         handle, slot, counts = _pardiso_ldlt(pattern, upper)
+        if callable(csr):
+            held = csr()  # the caller's A if it still holds it, else A from the upper copy
+            csr = held if held is not None or not counts[2] else _from_upper(pattern, scale,
+                                                                             upper)
         if counts[2] == 0:
             def scaled_solve(rhs, handle=handle, slot=slot, upper=upper):
                 return handle.solve(slot, upper, rhs)
@@ -1020,6 +1027,12 @@ def _factorize_symmetric(csr: sp.csr_matrix, pattern: _Pattern, scale: np.ndarra
     lazy = None if counts is not None else (pattern, upper)
     return Factorization(_factorize_scipy(scaled), row_scale, col_scale, name, True, counts,
                          lazy)
+
+
+def _from_upper(pattern: _Pattern, scale: np.ndarray, upper: np.ndarray) -> sp.csr_matrix:
+    """A from PARDISO's upper storage of D A D (the symmetric matrix of its upper triangle)."""
+    inverse = sp.diags(1.0 / scale)
+    return sp.csr_matrix(inverse @ pattern.upper_matrix(upper) @ inverse)
 
 
 def factorize(matrix, backend: str | None = None, symmetric: bool | None = None
@@ -1047,6 +1060,15 @@ def factorize(matrix, backend: str | None = None, symmetric: bool | None = None
             and size >= PARDISO_MIN_SIZE_UNSYMMETRIC):
         _warn_fallback_once()
     if parts is not None:
+        if name == "pardiso":
+            # the caller's matrix is let go before the numeric factorization where nothing
+            # else holds it (Newton's ``factorize(problem.tangent(...))``): PARDISO reads
+            # only the scaled upper copy, and a fallback after perturbed pivots rebuilds A
+            # from it.  A Newton iteration at 205k unknowns then peaks without its
+            # tangent's values (290 MB) beside the factor
+            source = weakref.ref(matrix)
+            csr = lambda: None if source() is None else _as_square_csr(source())  # noqa: E731
+            del matrix
         solve = _factorize_symmetric(csr, *parts, name)
     else:
         scaled, row_scale, col_scale = _equilibrate(csr)

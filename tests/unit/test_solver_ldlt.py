@@ -319,3 +319,62 @@ def test_an_unsymmetric_pattern_takes_the_closure(beam):
                          else "scipy")(rhs)
     np.testing.assert_allclose(x, np.linalg.solve(tangent.toarray(), rhs), rtol=0,
                                atol=1e-9 * np.abs(x).max())
+
+
+@PARDISO
+def test_a_tangent_nobody_holds_is_let_go_before_the_numeric_factorization(beam, monkeypatch):
+    """Newton's ``factorize(problem.tangent(...))``: the matrix is freed before PARDISO's
+    numeric phase (its values are 290 MB at 205k unknowns); one the caller holds is kept."""
+    import weakref
+
+    _, _, tangent, _ = beam
+    alive = []
+    refs = []
+    original = linear._pardiso_ldlt
+
+    def spy(pattern, upper):
+        alive.append(refs[-1]() is not None)
+        return original(pattern, upper)
+
+    monkeypatch.setattr(linear, "_pardiso_ldlt", spy)
+
+    def temporary():
+        matrix = sp.csr_matrix(tangent, copy=True)
+        refs.append(weakref.ref(matrix))
+        return matrix
+
+    rhs = np.random.default_rng(3).standard_normal(tangent.shape[0])
+    solve = linear.factorize(temporary(), backend="pardiso")
+    held = temporary()
+    solve_held = linear.factorize(held, backend="pardiso")
+    assert alive == [False, True]
+    expected = spla_solve(tangent, rhs)
+    for x in (solve(rhs), solve_held(rhs)):
+        assert np.linalg.norm(x - expected) <= 1e-9 * np.linalg.norm(expected)
+
+
+@PARDISO
+def test_a_let_go_tangent_is_rebuilt_for_the_perturbed_pivot_fallback(beam, monkeypatch):
+    """Where PARDISO reports perturbed pivots the SuperLU fallback needs A: rebuilt from the
+    scaled upper copy when the caller let it go, it gives the held matrix's solution."""
+    _, _, tangent, _ = beam
+    original = linear._pardiso_ldlt
+
+    def perturbed(pattern, upper):
+        handle, slot, (positive, negative, _) = original(pattern, upper)
+        return handle, slot, (positive, negative, 1)
+
+    monkeypatch.setattr(linear, "_pardiso_ldlt", perturbed)
+    rhs = np.random.default_rng(4).standard_normal(tangent.shape[0])
+    rebuilt = linear.factorize(sp.csr_matrix(tangent, copy=True), backend="pardiso")
+    held = linear.factorize(tangent, backend="pardiso")
+    assert rebuilt.backend == held.backend
+    expected = spla_solve(tangent, rhs)
+    for x in (rebuilt(rhs), held(rhs)):
+        assert np.linalg.norm(x - expected) <= 1e-9 * np.linalg.norm(expected)
+
+
+def spla_solve(matrix, rhs):
+    from scipy.sparse.linalg import spsolve
+
+    return spsolve(sp.csc_matrix(matrix), rhs)
