@@ -371,6 +371,18 @@ class FEProblem:
             self._pattern_made = pattern
         return self._pattern_made
 
+    def active_set(self, state: np.ndarray, load_parameter: float) -> bytes | None:
+        """What decides which terms the tangent at ``state`` holds beyond the smooth ones:
+        the penalty points in contact with each wall (packed bits), or None without walls.
+        Newton reuses a factorization only while this stays the same
+        (:func:`lce_cli.solver.newton.newton`)."""
+        walls = [term for term in self.extra_terms if hasattr(term, "active")]
+        if not walls:
+            return None
+        full = self.full_state(state, load_parameter)[: self._n_u]
+        return b"".join(np.packbits(wall.active(full, load_parameter)).tobytes()
+                        for wall in walls)
+
     def tangent(self, state: np.ndarray, load_parameter: float) -> sp.csr_matrix:
         """The reduced tangent.  Its element matrices are kept for other problems at the
         same state only where the assembler has other problems (a class view asks there):

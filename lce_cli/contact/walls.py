@@ -206,6 +206,10 @@ class PenaltyWall:
         rows = self.dim * q.dofs[:, :, None] + np.arange(self.dim)
         return np.bincount(rows.ravel(), weights=values.ravel(), minlength=self.n_u)
 
+    def active(self, u_full: np.ndarray, load_parameter: float) -> np.ndarray:
+        """H(-g) at the penalty points (facets, points): the points the tangent includes."""
+        return self.gap(u_full, load_parameter) < 0.0
+
     def tangent(self, u_full: np.ndarray, load_parameter: float):
         """COO triplets of eps int H(-g) n_i n_k N_a N_b dA, or None with no point active.
 
@@ -213,7 +217,7 @@ class PenaltyWall:
         product vanishes (Q2 functions not supported on the facet) or whose n_i n_k is zero
         (axis-aligned walls) are dropped, so the pattern stays that of the contact zone."""
         q = self._quad
-        active = q.gap(np.asarray(u_full)[: self.n_u], self.offset(load_parameter)) < 0.0
+        active = self.active(u_full, load_parameter)
         touched = np.flatnonzero(active.any(axis=1))
         if touched.size == 0:
             return None

@@ -26,7 +26,11 @@ iteration while the residual contracts by at least ``reuse_contraction`` per ite
 slower contraction refactorizes at the current iterate.  Near a converged path a 3D
 factorization costs 50-100 solves, and a predictor-corrector step typically contracts by
 1e-3 per iteration with the step's first tangent, so reuse saves most factorizations without
-losing the tolerance (convergence is tested on the true residual every iteration).
+losing the tolerance (convergence is tested on the true residual every iteration).  A
+problem with an ``active_set(state, s)`` (the penalty points in contact with a wall) keeps a
+factorization only while that set is the one it was made with: across a change of the contact
+zone the kept tangent lacks or holds the wrong penalty terms, and its updates stalled the 3D
+valve's contact steps for 2-4 iterations each (5-7 iterations a step against 3-4).
 
 Failure
 -------
@@ -187,6 +191,10 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
     tolerance = max(atol, rtol * reference)
     solve = None
     factorized_at = 0  # the iteration whose tangent ``solve`` factorized
+    # the problem's active set (contact points) where ``solve`` was factorized: a kept
+    # factorization of another active set is no longer the tangent's (module docstring)
+    active_set = getattr(problem, "active_set", None) if reuse_tangent else None
+    factorized_set = None
 
     def fail(reason: str) -> NewtonResult:
         message = (f"Newton failed at load parameter {load_parameter:.6g}: {reason} "
@@ -220,10 +228,17 @@ def newton(problem, state: np.ndarray, load_parameter: float, *, rtol: float = 1
             return converged(iteration - 1)
         contracting = (len(residual_norms) >= 2
                        and residual_norms[-1] <= reuse_contraction * residual_norms[-2])
+        current_set = None
+        if solve is not None and reuse_tangent and contracting and active_set is not None:
+            current_set = active_set(state, load_parameter)
+            contracting = current_set == factorized_set
         try:
             if solve is None or not (reuse_tangent and contracting):
                 solve = linear.factorize(problem.tangent(state, load_parameter))
                 factorized_at = iteration
+                if active_set is not None:
+                    factorized_set = current_set if current_set is not None else \
+                        active_set(state, load_parameter)
             increment = solve(-residual)
         except LinearSolverError as error:
             result = fail(f"tangent not factorizable ({error})")

@@ -168,3 +168,67 @@ def test_root_in_finds_the_sign_change_to_the_tolerance():
     assert abs(root_in(math.cos, 0.0, 3.0) - math.pi / 2) < 1e-13
     assert abs(root_in(lambda x: x**3 - 2.0, 0.0, 2.0) - 2.0 ** (1 / 3)) < 1e-13
     assert abs(root_in(lambda s: math.exp(s) - 1.5, -1.0, 1.0) - math.log(1.5)) < 1e-13
+
+
+class StringOnAWall:
+    """A taut hardening string of n nodes under the load s f against a penalty wall at
+    x = 0.1: R = K x + x^3 - s f + penalty max(0, x - wall), with the penalty's tangent
+    term only where a node touches.  Records its residual and tangent calls."""
+
+    def __init__(self, hook: bool, n: int = 40, penalty: float = 1e4, wall: float = 0.1):
+        self.size, self.penalty, self.wall = n, penalty, wall
+        self.stiffness = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)],
+                                  [-1, 0, 1]) * n**2
+        self.force = 2.0 * np.ones(n)
+        self.calls: list[tuple[str, np.ndarray]] = []
+        if not hook:
+            self.active_set = None
+
+    def residual(self, state, load_parameter):
+        self.calls.append(("residual", np.array(state)))
+        return (self.stiffness @ state + state**3 - load_parameter * self.force
+                + self.penalty * np.maximum(0.0, state - self.wall))
+
+    def tangent(self, state, load_parameter):
+        self.calls.append(("tangent", np.array(state)))
+        return sp.csr_matrix(self.stiffness + sp.diags(
+            3.0 * state**2 + self.penalty * (state > self.wall)))
+
+    def load_derivative(self, state, load_parameter):
+        return -self.force
+
+    def active_set(self, state, load_parameter):
+        return (state > self.wall).tobytes()
+
+
+def _reused_across_a_change(problem: StringOnAWall) -> int:
+    """Updates solved with a factorization made at another active set: an update from
+    iterate x uses the last tangent assembled before the residual at x + dx."""
+    factorized, previous, count = None, None, 0
+    for kind, state in problem.calls:
+        if kind == "tangent":
+            factorized = state
+            continue
+        if previous is not None and factorized is not None and not np.array_equal(
+                factorized > problem.wall, previous > problem.wall):
+            count += 1
+        previous = state
+    return count
+
+
+def test_a_kept_factorization_is_dropped_when_the_active_set_changes():
+    """A continuation step s = 0.8 -> 1.0 from the converged state: the contact zone grows
+    from 14 to 16 nodes.  With the hook no update is solved with a factorization of another
+    active set; without it (the same solve otherwise) one is, and it costs an iteration."""
+    start = newton(StringOnAWall(hook=True), np.zeros(40), 0.8, rtol=1e-13, atol=1e-300).state
+    hooked, blind = StringOnAWall(hook=True), StringOnAWall(hook=False)
+    results = [newton(p, start, 1.0, rtol=1e-13, atol=1e-300, reuse_tangent=True)
+               for p in (hooked, blind)]
+    for problem, result in zip((hooked, blind), results, strict=True):
+        assert result.converged
+        assert np.linalg.norm(problem.residual(result.state, 1.0)) < 1e-9
+    np.testing.assert_allclose(results[0].state, results[1].state, rtol=1e-9)
+    assert np.count_nonzero(start > hooked.wall) < np.count_nonzero(results[0].state > 0.1)
+    assert _reused_across_a_change(hooked) == 0
+    assert _reused_across_a_change(blind) > 0
+    assert results[0].iterations < results[1].iterations
