@@ -116,8 +116,14 @@ def _report_steps(results: Results) -> list[tuple[int, int, float]]:
 
 @plotter("bilayer")
 def bilayer(results: Results, out_dir: Path) -> list[Path]:
-    out_dir = Path(out_dir)
-    files = []
+    """The curvatures, the deformed plate and the stability evidence, drawn two at a time
+    (:func:`lce_cli.post.plots.draw_each`: the deformed plate's 3D surfaces beside the two
+    line figures)."""
+    return plots.draw_each((curvature_vs_temperature, deformed_plate, stability_figure),
+                           results, out_dir)
+
+
+def curvature_vs_temperature(results: Results, out_dir: Path) -> Path:
     path = results.path
     T = np.asarray(path["temperature"])
     size = _plate_size(results)
@@ -145,40 +151,46 @@ def bilayer(results: Results, out_dir: Path) -> list[Path]:
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3)
     footer(figure, results)
-    files.append(_save(figure, out_dir / "curvature_vs_temperature.png"))
+    return _save(figure, Path(out_dir) / "curvature_vs_temperature.png")
 
+
+def deformed_plate(results: Results, out_dir: Path) -> Path | None:
+    """The plate at the reported steps, true scale (None without stored steps)."""
     picks = _report_steps(results) if results.steps else []
-    if picks:
-        from matplotlib.cm import ScalarMappable
-        from matplotlib.colors import Normalize
+    if not picks:
+        return None
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.colors import Normalize
 
-        top = float(results.case["geometry"]["thickness"])
-        surfaces = [full_plate_surface(results.points,
-                                       np.asarray(results.step_fields(k)["displacement"]), top)
-                    for _i, k, _t in picks]
-        low = min(float(W.min()) for *_xyz, W in surfaces) * 1e3
-        high = max(float(W.max()) for *_xyz, W in surfaces) * 1e3
-        norm = Normalize(low, high if high > low else low + 1e-9)
-        figure = _figure(figsize=(4.3 * len(picks) + 1.0, 4.4), layout="constrained")
-        axes = []
-        for n, ((i, k, t), (X, Y, Z, W)) in enumerate(zip(picks, surfaces, strict=True)):
-            title = f"T = {t:.1f} °C (step {k})"
-            if "shape_code" in path:
-                title += f": {shape_name(path['shape_code'][i])}"
-            if "curvature_parallel_mean" in path and "curvature_perpendicular_mean" in path:
-                title += (f"\nmean κ∥ {path['curvature_parallel_mean'][i] * 1e-3:.3g}, "
-                          f"κ⊥ {path['curvature_perpendicular_mean'][i] * 1e-3:.3g} 1/mm")
-            axes.append(_plate_axes(figure, (1, len(picks), n + 1), X, Y, Z, W, title, norm))
-        figure.colorbar(ScalarMappable(norm=norm, cmap="viridis"), ax=axes, shrink=0.7,
-                        label=W_LABEL)
-        figure.suptitle(f"Bilayer ({case_name(results)}, {size}): deformed plate, true scale, "
-                        "film on top, director along x", fontsize=10)
-        footer(figure, results)
-        files.append(_save(figure, out_dir / "deformed_plate.png"))
-    made = stability_vs_temperature(path, out_dir, results)
-    if made is not None:
-        files.append(made)
-    return files
+    path = results.path
+    size = _plate_size(results)
+    top = float(results.case["geometry"]["thickness"])
+    surfaces = [full_plate_surface(results.points,
+                                   np.asarray(results.step_fields(k)["displacement"]), top)
+                for _i, k, _t in picks]
+    low = min(float(W.min()) for *_xyz, W in surfaces) * 1e3
+    high = max(float(W.max()) for *_xyz, W in surfaces) * 1e3
+    norm = Normalize(low, high if high > low else low + 1e-9)
+    figure = _figure(figsize=(4.3 * len(picks) + 1.0, 4.4), layout="constrained")
+    axes = []
+    for n, ((i, k, t), (X, Y, Z, W)) in enumerate(zip(picks, surfaces, strict=True)):
+        title = f"T = {t:.1f} °C (step {k})"
+        if "shape_code" in path:
+            title += f": {shape_name(path['shape_code'][i])}"
+        if "curvature_parallel_mean" in path and "curvature_perpendicular_mean" in path:
+            title += (f"\nmean κ∥ {path['curvature_parallel_mean'][i] * 1e-3:.3g}, "
+                      f"κ⊥ {path['curvature_perpendicular_mean'][i] * 1e-3:.3g} 1/mm")
+        axes.append(_plate_axes(figure, (1, len(picks), n + 1), X, Y, Z, W, title, norm))
+    figure.colorbar(ScalarMappable(norm=norm, cmap="viridis"), ax=axes, shrink=0.7,
+                    label=W_LABEL)
+    figure.suptitle(f"Bilayer ({case_name(results)}, {size}): deformed plate, true scale, "
+                    "film on top, director along x", fontsize=10)
+    footer(figure, results)
+    return _save(figure, Path(out_dir) / "deformed_plate.png")
+
+
+def stability_figure(results: Results, out_dir: Path) -> Path | None:
+    return stability_vs_temperature(results.path, Path(out_dir), results)
 
 
 CLASS_LABELS = {"SS": "SS (path: saddle/cylinder)", "AS": "AS", "SA": "SA",

@@ -182,6 +182,7 @@ def test_bilayer_plate_is_drawn_at_the_report_temperatures(runs, monkeypatch):
         return save(figure, target)
 
     monkeypatch.setattr(plots, "_save", keep)
+    monkeypatch.setenv(plots.PROCESSES_ENV, "1")  # every figure here, where ``keep`` sees it
     plots.draw(runs["bilayer"])
     wanted = results.case["study"]["report_temperatures"]
     assert [float(re.match(r"T = ([\d.]+) °C", title).group(1)) for title in titles] == \
