@@ -47,7 +47,7 @@ clean:
 study: venv  ## microvalve mesh study and speed-accuracy chart -> docs/ (minutes)
 	$(BIN)/python bench/study_microvalve.py --out docs
 
-diagram: venv  ## bilayer shape diagram (Fig. 6): 6 lengths x 3 aspect ratios, 2 workers (~2 min: 102-116 s measured, median 112 s)
+diagram: venv  ## bilayer shape diagram (Fig. 6): 6 lengths x 3 aspect ratios, 2 workers (~2 min: 102-125 s measured, median 112 s)
 	$(BIN)/lce sweep cases/bilayer.yaml --param geometry.aspect_ratio --values 0.5,1,2 \
 		--param geometry.length --values 0.5mm,0.75mm,1mm,1.5mm,2mm,3mm --workers 2 \
 		-o out/bilayer_sweep --set output.xdmf=false --set output.plots=false --quiet
