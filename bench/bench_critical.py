@@ -6,9 +6,14 @@ symmetric half model: Newton solves, eigen-solves, factorizations and wall time 
 against the cost of one monitored path step at the same size (a load-control step plus the
 eigen-solve a stability-monitored path makes at every step).
 
-    python bench/bench_critical.py [--sizes 10000,50000]
+    python bench/bench_critical.py [--sizes 10000,50000] [--repeats 3]
 
 ``reused``: factorizations that reused their pattern's PARDISO analysis (phase 22 only).
+
+Then the 3D valve's critical stage (``analysis.stop_after: critical``, every symmetry class and
+the error estimate) with the classes screened on the coarser mesh (``class_screening:
+coarse``, the default) and without (``none``): the median wall time of ``run_case`` over the
+repeats (in this process, after a warm-up), its factorizations and T_critical.
 """
 
 from __future__ import annotations
@@ -33,6 +38,7 @@ def refinement_for(dofs: int) -> int:
 def main(argv=None) -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--sizes", default="10000,50000")
+    parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args(argv)
     print(f"{'dofs':>7} {'solves':>6} {'eig':>4} {'factor':>6} {'reused':>6} {'critical s':>10} "
           f"{'step s':>7} {'steps-worth':>11}  T_critical (degC)")
@@ -58,6 +64,33 @@ def main(argv=None) -> None:
               f"{factorizations:6d} {reused:6d} {seconds:10.2f} {step:7.2f} "
               f"{seconds / step:11.1f}  "
               f"{result['T_critical']:.4f}", flush=True)
+    screening(args.repeats)
+
+
+def screening(repeats: int) -> None:
+    """The 3D valve's critical stage with and without the coarse mesh's class screening."""
+    import statistics
+    import tempfile
+
+    from lce_cli import run_case
+
+    print(f"\n{'3D valve, critical stage':<28} {'wall s':>7} {'factor':>6} {'fine classes':>12}"
+          "  T_critical (degC)")
+    overrides = ["analysis.stop_after=critical", "output.plots=false", "output.xdmf=false"]
+    with tempfile.TemporaryDirectory() as folder:
+        run_case("cases/microvalve.yaml", out=f"{folder}/warm", overrides=overrides)
+        for mode in ("coarse", "none"):
+            times, summary = [], None
+            for repeat in range(repeats):
+                start = time.perf_counter()
+                summary = run_case("cases/microvalve.yaml", out=f"{folder}/{mode}{repeat}",
+                                   overrides=[*overrides, f"analysis.class_screening={mode}"])
+                times.append(time.perf_counter() - start)
+            factorizations = summary["timing"]["factorizations"]
+            fine = sum(row.get("mesh") == "fine" for row in summary["stability_classes"].values())
+            print(f"{'class_screening: ' + mode:<28} {statistics.median(times):7.2f}"
+                  f" {factorizations:6d} {fine:12d}  {summary['quantities']['T_critical']:.6f}",
+                  flush=True)
 
 
 if __name__ == "__main__":
