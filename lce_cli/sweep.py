@@ -450,7 +450,9 @@ class _FreshProcesses:
         for variable in ("MKL_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS"):
             self.environment.setdefault(variable, share)
         if workers > 1:  # nor a second process for the figures (post.plots.draw_each)
-            self.environment.setdefault("LCE_PLOT_PROCESSES", "1")
+            from lce_cli.post.plots import PROCESSES_ENV
+
+            self.environment.setdefault(PROCESSES_ENV, "1")
 
     def _run(self, arguments: tuple) -> dict[str, Any]:
         from lce_cli.results._jsonable import dumps

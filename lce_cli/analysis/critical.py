@@ -210,6 +210,7 @@ class PathStability:
         self.eigensolves += 1
         self._announce(f"eigen-solve ({label})", s)
         view = self.views[label]
+        shared = dict(shared)
         tangent = shared.pop("tangent", None)
         if tangent is None:
             tangent = stability_tangent(view, state, s)
@@ -230,7 +231,8 @@ class PathStability:
         """(mu0, predicted) of a class at the stress-free state ``state`` (s = 0): its lowest
         eigenvalue and its linearised buckling load parameter.  Both need K0^{-1} (shift-invert
         Lanczos at shift 0, which lies below the spectrum of a class stable there, and
-        Arnoldi on K0^{-1} K_sigma): one factorization serves both, and Arnoldi starts from
+        Arnoldi on K0^{-1} K_sigma): one assembly and factorization of K0 serve both, and
+        Arnoldi starts from
         the lowest mode of (K0, M), which lies close to the buckling mode.  Where K0 does not
         factorize (a rigid-body mode left free: the eigen-solve then says so) each makes its
         own, as before."""
@@ -244,7 +246,7 @@ class PathStability:
             if factorization is not None:
                 mu0, mode0 = self.eigen(label, state, 0.0, tangent=tangent,
                                         factorization=factorization)
-                shared = {"factorization": factorization, "start": mode0}
+                shared = {"factorization": factorization, "start": mode0, "tangent": tangent}
         if not shared:
             mu0, _ = self.eigen(label, state, 0.0)
         if not mu0 > 0:

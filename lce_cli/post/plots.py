@@ -140,32 +140,35 @@ def _two_processes() -> bool:
 
 
 def _child_names(pid: int, read_end: int, count: int) -> list[str | None] | None:
-    """The files the child reports, or None (it failed, or it overran and was killed)."""
+    """The files the child reports, or None (it failed, or it overran and was killed).  The
+    pipe is read as the child writes (to its end of file, when the child exits), so a report
+    longer than the pipe's buffer cannot stall the child before its exit."""
     import json
     import os
+    import select
     import signal
     import time
 
     deadline = time.monotonic() + CHILD_TIMEOUT_SECONDS
-    status = None
+    chunks = []
     try:
-        while status is None:
-            done, code = os.waitpid(pid, os.WNOHANG)
-            if done:
-                status = code
-            elif time.monotonic() > deadline:
+        while True:
+            remaining = deadline - time.monotonic()
+            ready = select.select([read_end], [], [], max(remaining, 0.0))[0] \
+                if remaining > 0 else []
+            if not ready:
                 os.kill(pid, signal.SIGKILL)
                 os.waitpid(pid, 0)
                 warnings.warn("the figures' second process overran; drawn here instead",
                               stacklevel=3)
                 return None
-            else:
-                time.sleep(0.01)
-        chunks = []
-        while chunk := os.read(read_end, 65536):
+            chunk = os.read(read_end, 65536)
+            if not chunk:
+                break
             chunks.append(chunk)
     finally:
         os.close(read_end)
+    _, status = os.waitpid(pid, 0)  # the write end is closed: the child is exiting
     if not (os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0):
         return None
     try:

@@ -495,12 +495,11 @@ def critical_stage(scene: Scene, case, recorder, checks: Checks, quantities: dic
         return fine
     fine, coarse, ratio = _searched_critical(scene, case, recorder, checks)
     label = fine["critical_mode"]
-    fine["class_table"] = {c: {**row, "mesh": "fine"} for c, row in
-                           class_table(fine["result"], load.temperature_at).items()}
-    for screened in fine["screened"]:  # judged on the coarse mesh only: its numbers, so marked
-        fine["class_table"][screened] = {**coarse["class_table"][screened], "mesh": "coarse"}
-    fine["class_table"] = {c: fine["class_table"][c] for c in coarse["class_table"]
-                           if c in fine["class_table"]} if coarse else fine["class_table"]
+    table = {c: {**row, "mesh": "fine"}
+             for c, row in class_table(fine["result"], load.temperature_at).items()}
+    # in the model's class order; a class screened out keeps the coarse mesh's row, so marked
+    fine["class_table"] = table if coarse is None else {
+        c: table.get(c, {**row, "mesh": "coarse"}) for c, row in coarse["class_table"].items()}
     for note in fine["notes"]:
         checks.note(note)
     quantities["T_critical_linear"] = fine["T_critical_linear"]

@@ -1029,6 +1029,17 @@ def _factorize_symmetric(csr: sp.csr_matrix | Callable[[], sp.csr_matrix | None]
                          lazy)
 
 
+def _held(matrix, csr: sp.csr_matrix) -> Callable[[], sp.csr_matrix | None]:
+    """``() -> csr`` while the caller still holds ``matrix``, else None (a weak reference:
+    what the caller let go is freed before the numeric factorization); an input that takes
+    no weak reference (a nested list) is held."""
+    try:
+        source = weakref.ref(matrix)
+    except TypeError:
+        return lambda: csr
+    return lambda: None if source() is None else _as_square_csr(source())
+
+
 def _from_upper(pattern: _Pattern, scale: np.ndarray, upper: np.ndarray) -> sp.csr_matrix:
     """A from PARDISO's upper storage of D A D (the symmetric matrix of its upper triangle)."""
     inverse = sp.diags(1.0 / scale)
@@ -1066,8 +1077,7 @@ def factorize(matrix, backend: str | None = None, symmetric: bool | None = None
             # only the scaled upper copy, and a fallback after perturbed pivots rebuilds A
             # from it.  A Newton iteration at 205k unknowns then peaks without its
             # tangent's values (290 MB) beside the factor
-            source = weakref.ref(matrix)
-            csr = lambda: None if source() is None else _as_square_csr(source())  # noqa: E731
+            csr = _held(matrix, csr)
             del matrix
         solve = _factorize_symmetric(csr, *parts, name)
     else:

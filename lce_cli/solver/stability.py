@@ -543,15 +543,19 @@ def prestress_increment(problem, state: np.ndarray, load_parameter: float):
 
 
 def _geometric_stiffness(problem, state: np.ndarray, load_parameter: float,
-                         step: float | None, scheme: str, prestress: np.ndarray | None = None):
+                         step: float | None, scheme: str, prestress: np.ndarray | None = None,
+                         tangent0=None):
     """:func:`geometric_stiffness` and the factorization of K0, or None where the stability
     tangent differs from the problem's (a block, a symmetric part) or ``prestress`` (du1,
-    known already) was given."""
+    known already) was given.  ``tangent0``: the stability tangent at (state, s) if the
+    caller has it (not assembled again)."""
     if prestress is None:
         prestress, tangent, factorization = prestress_increment(problem, state, load_parameter)
     else:
         tangent = factorization = None
-    tangent0 = sp.csr_matrix(stability_tangent(problem, state, load_parameter), dtype=float)
+    if tangent0 is None:
+        tangent0 = stability_tangent(problem, state, load_parameter)
+    tangent0 = sp.csr_matrix(tangent0, dtype=float)
     same = tangent is not None and tangent0.shape == tangent.shape and (
         tangent0 - tangent).count_nonzero() == 0
     scale = max(1.0, abs(load_parameter))
@@ -596,7 +600,7 @@ LINEAR_BUCKLING_WARM_KRYLOV = 12
 def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: int = 1, *,
                     step: float | None = None, scheme: str = "central",
                     mass=None, prestress: np.ndarray | None = None, factorization=None,
-                    start: np.ndarray | None = None) -> LinearBuckling:
+                    start: np.ndarray | None = None, tangent=None) -> LinearBuckling:
     """Linearised buckling about ``(state, load_parameter)`` (ABAQUS *BUCKLE analogue).
 
     Solves ``(K0 + mu K_sigma) v = 0`` for the smallest positive mu (:func:`geometric_stiffness`
@@ -612,14 +616,15 @@ def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: in
     ``prestress``: du1 (:func:`prestress_increment`) where the caller knows it: the class
     views of one path share the path's tangent, so their du1 is one solve
     (:func:`views_buckling`).  ``factorization``: the caller's :func:`linear.factorize` of K0
-    (the stability tangent at ``state``), e.g. the one its lowest eigenvalue at shift 0 was
-    computed with; ``start``: a guess of the mode for Arnoldi's first vector
+    (the stability tangent at ``state``, passed as ``tangent`` so it is not assembled
+    again), e.g. the one its lowest eigenvalue at shift 0 was computed with; ``start``: a
+    guess of the mode for Arnoldi's first vector
     (:func:`start_vector`; the lowest mode of (K0, M) lies close to the buckling mode).
     Returns :class:`LinearBuckling`; raises :class:`SolverError` if no positive mu is found.
     """
     mass = stability_mass(problem) if mass is None else mass
     tangent0, k_sigma, _, eps, solve = _geometric_stiffness(problem, state, load_parameter,
-                                                             step, scheme, prestress)
+                                                             step, scheme, prestress, tangent)
     size = tangent0.shape[0]
     if factorization is not None:
         solve = factorization

@@ -79,3 +79,22 @@ def test_a_figure_without_data_is_left_out(tmp_path):
     files = plots.draw_each([_figure("a"), lambda results, out: None, _figure("c")], None,
                             tmp_path)
     assert [f.name for f in files] == ["a.png", "c.png"]
+
+
+@FORKABLE
+def test_a_report_longer_than_the_pipe_buffer_arrives(tmp_path, monkeypatch):
+    """The child's file names are read as it writes them: a report past the pipe's 64 kB
+    buffer neither stalls the child nor runs into the timeout (then its share would be
+    drawn here as well)."""
+    monkeypatch.setattr(plots, "CHILD_TIMEOUT_SECONDS", 20.0)
+    deep = tmp_path.joinpath(*["d" * 200] * 400)  # an 80 kB path name, never created
+
+    def long_name(results, out_dir):
+        (Path(out_dir) / "b.png").write_text(str(os.getpid()))
+        return deep if os.getpid() != PARENT else None
+
+    started = time.monotonic()
+    files = plots.draw_each([_figure("a"), long_name], None, tmp_path)
+    assert time.monotonic() - started < 15
+    assert files == [tmp_path / "a.png", deep]
+    assert _drawers(tmp_path)["b.png"] != PARENT  # drawn by the child, not redone here
