@@ -10,8 +10,15 @@ against 26-30 ms; ``lce run cases/bilayer.yaml`` 16.2 s against 11.9 s; the full
 44.7 s against 32.0 s; ``--until critical`` 6.6 s against 4.0 s.  Both libraries on one
 thread is slower (5.4 s against 4.5 s, same pairing), MKL alone on one thread too (5.1 s).
 A sweep's workers get their share of the cores on top of this (:mod:`lce_cli.sweep`).
+
+MKL's threads (Intel OpenMP) go to sleep as soon as a parallel region ends
+(``KMP_BLOCKTIME=0`` unless set) instead of spinning 200 ms for the next one: between two
+factorizations the process assembles, on the assembly threads (:mod:`lce_cli.forms.parallel`),
+and a spinning MKL thread takes one of the two cores from them.  Measured on the full 3D
+valve: user time 35.2 -> 24.8 s for the same 18-20 s of wall time.
 """
 
 import os
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("KMP_BLOCKTIME", "0")

@@ -58,6 +58,7 @@ from skfem import (
 from skfem.element.element_h1 import ElementH1
 from skfem.refdom import RefTri
 
+from lce_cli.forms.parallel import MIN_PARALLEL_CHUNK, assembly_threads, for_each_chunk
 from lce_cli.material.neo_hookean import (
     MixedResponse,
     PlaneStressResponse,
@@ -353,7 +354,17 @@ class MixedAssembler:
 
     def _matrix_chunk(self) -> int:
         d, na, nq = self.dim, self.n_local_nodes, self.dx.shape[1]
-        return max(1, min(self.chunk, self._MATRIX_CHUNK_DOUBLES // (nq * d**3 * na)))
+        return self._parallel_chunk(
+            max(1, min(self.chunk, self._MATRIX_CHUNK_DOUBLES // (nq * d**3 * na))))
+
+    def _parallel_chunk(self, chunk: int) -> int:
+        """``chunk``, made small enough that every assembly thread gets a chunk of its own
+        (two at least) where the mesh has enough elements to share (``MIN_PARALLEL_CHUNK``
+        each: below that, the per-chunk overhead outweighs the second core)."""
+        threads = assembly_threads()
+        if threads < 2 or self.n_elements < 2 * MIN_PARALLEL_CHUNK:
+            return chunk
+        return max(MIN_PARALLEL_CHUNK, min(chunk, -(-self.n_elements // (2 * threads))))
 
     # ------------------------------------------------------------------ forms
     def energy(self, full_state: np.ndarray, fields: ElementFields) -> float:
@@ -367,7 +378,8 @@ class MixedAssembler:
         """Full residual vector (internal forces and constraint residuals)."""
         local = np.empty((self.local_dofs.shape[0], self.n_elements))
         d = self.dim
-        for elements in self._chunks():
+
+        def fill(elements):
             resp = self.response(full_state, fields, elements, with_tangent=False)
             dx = self.dx[elements]
             P = resp.stress[:d, :d]
@@ -377,6 +389,8 @@ class MixedAssembler:
                 f_p = np.einsum("eq,meq->me", resp.constraint * dx,
                                 self.pressure_basis[:, elements])
                 local[self.n_local_nodes * d :, elements] = f_p
+
+        for_each_chunk(fill, list(self._chunks(self._parallel_chunk(self.chunk))))
         return np.bincount(self.local_dofs.ravel(), weights=local.ravel(), minlength=self.size)
 
     # The last element-matrix sets, by the digest of (state, fields).  Why: the problems of a
@@ -442,7 +456,8 @@ class MixedAssembler:
         nq = self.dx.shape[1]
         npp = self.pressure_per_element
         out = np.empty((self.n_elements, nl, nl))
-        for elements in self._chunks(self._matrix_chunk()):
+
+        def fill(elements):
             resp = self.response(full_state, fields, elements, with_tangent=True)
             dx = self.dx[elements]
             ne = dx.shape[0]
@@ -466,6 +481,8 @@ class MixedAssembler:
                 out[elements, :nu_loc, nu_loc:] = K_up
                 out[elements, nu_loc:, :nu_loc] = K_up.transpose(0, 2, 1)
                 out[elements, nu_loc:, nu_loc:] = K_pp
+
+        for_each_chunk(fill, list(self._chunks(self._matrix_chunk())))
         return out
 
     def point_response(self, full_state,

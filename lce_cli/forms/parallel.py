@@ -1,0 +1,76 @@
+"""Element loops shared among a few threads.
+
+Why: NumPy's batched products and ufuncs release the GIL, and OpenBLAS runs one thread (the
+CLI's thread policy, :mod:`lce_cli.cli`), so an element loop left alone keeps one core
+busy while PARDISO, the only other heavy user, is idle between factorizations.  The element
+chunks of one assembly write disjoint slices of one output, so they can be filled in any
+order, on any thread, with the same floating-point result bit for bit (each chunk's
+arithmetic is the same whichever thread does it).  Measured on the 3D valve's post-buckling
+model (256 Q2 hexahedra, 8 431 unknowns, 2 cores): an element-matrix set 38-41 ms on one
+thread, 25 ms on two.
+
+``LCE_ASSEMBLY_THREADS`` sets the number (1: the plain loop); by default the cores this
+process may use, at most four.  A sweep gives each worker its share (:mod:`lce_cli.sweep`).
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable, Sequence
+from concurrent.futures import ThreadPoolExecutor
+
+THREADS_ENV = "LCE_ASSEMBLY_THREADS"
+MAX_DEFAULT_THREADS = 4
+# the fewest elements worth a chunk of their own on a second thread (below it the chunk's
+# fixed cost, a few NumPy calls of microseconds each, outweighs the work)
+MIN_PARALLEL_CHUNK = 16
+
+_pool: ThreadPoolExecutor | None = None
+_threads: int | None = None
+
+
+def assembly_threads() -> int:
+    """The number of threads element loops use (``LCE_ASSEMBLY_THREADS``, else the usable
+    cores up to ``MAX_DEFAULT_THREADS``); an unreadable setting says so."""
+    global _threads
+    if _threads is None:
+        value = os.environ.get(THREADS_ENV, "").strip()
+        if value:
+            try:
+                _threads = int(value)
+            except ValueError:
+                raise ValueError(f"{THREADS_ENV} must be a whole number of threads (1 or more),"
+                                 f" got {value!r}") from None
+            if _threads < 1:
+                raise ValueError(f"{THREADS_ENV} must be 1 or more, got {value!r}")
+        else:
+            try:
+                cores = len(os.sched_getaffinity(0))
+            except AttributeError:  # no affinity call on this platform
+                cores = os.cpu_count() or 1
+            _threads = max(1, min(cores, MAX_DEFAULT_THREADS))
+    return _threads
+
+
+def for_each_chunk(fill: Callable[[slice], None], chunks: Sequence[slice]) -> None:
+    """``fill(chunk)`` for every chunk, on the assembly threads where there are several of
+    both (an exception in any chunk is raised here)."""
+    global _pool
+    threads = assembly_threads()
+    if threads < 2 or len(chunks) < 2:
+        for chunk in chunks:
+            fill(chunk)
+        return
+    if _pool is None:
+        _pool = ThreadPoolExecutor(threads, thread_name_prefix="lce-assembly")
+    for _ in _pool.map(fill, chunks):
+        pass
+
+
+def _forget_pool() -> None:
+    """A forked child (the figures' process) has no pool threads: it makes its own if asked."""
+    global _pool
+    _pool = None
+
+
+os.register_at_fork(after_in_child=_forget_pool)
