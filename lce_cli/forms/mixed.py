@@ -58,7 +58,7 @@ from skfem import (
 from skfem.element.element_h1 import ElementH1
 from skfem.refdom import RefTri
 
-from lce_cli.forms.parallel import MIN_PARALLEL_CHUNK, assembly_threads, for_each_chunk
+from lce_cli.forms.parallel import assembly_threads, for_each_chunk, worth_threads
 from lce_cli.material.neo_hookean import (
     MixedResponse,
     PlaneStressResponse,
@@ -358,13 +358,13 @@ class MixedAssembler:
             max(1, min(self.chunk, self._MATRIX_CHUNK_DOUBLES // (nq * d**3 * na))))
 
     def _parallel_chunk(self, chunk: int) -> int:
-        """``chunk``, made small enough that every assembly thread gets a chunk of its own
-        (two at least) where the mesh has enough elements to share (``MIN_PARALLEL_CHUNK``
-        each: below that, the per-chunk overhead outweighs the second core)."""
+        """``chunk``, made small enough that every assembly thread gets two chunks, where the
+        element matrices are work enough to share (:func:`worth_threads`)."""
         threads = assembly_threads()
-        if threads < 2 or self.n_elements < 2 * MIN_PARALLEL_CHUNK:
+        nl = self.local_dofs.shape[0]
+        if threads < 2 or not worth_threads(self.n_elements * nl * nl):
             return chunk
-        return max(MIN_PARALLEL_CHUNK, min(chunk, -(-self.n_elements // (2 * threads))))
+        return max(1, min(chunk, -(-self.n_elements // (2 * threads))))
 
     # ------------------------------------------------------------------ forms
     def energy(self, full_state: np.ndarray, fields: ElementFields) -> float:
@@ -379,7 +379,7 @@ class MixedAssembler:
         local = np.empty((self.local_dofs.shape[0], self.n_elements))
         d = self.dim
 
-        def fill(elements):
+        def fill(elements):  # one thread: a residual is too little work to share (measured)
             resp = self.response(full_state, fields, elements, with_tangent=False)
             dx = self.dx[elements]
             P = resp.stress[:d, :d]
@@ -390,7 +390,8 @@ class MixedAssembler:
                                 self.pressure_basis[:, elements])
                 local[self.n_local_nodes * d :, elements] = f_p
 
-        for_each_chunk(fill, list(self._chunks(self._parallel_chunk(self.chunk))))
+        for elements in self._chunks():
+            fill(elements)
         return np.bincount(self.local_dofs.ravel(), weights=local.ravel(), minlength=self.size)
 
     # The last element-matrix sets, by the digest of (state, fields).  Why: the problems of a
@@ -482,7 +483,12 @@ class MixedAssembler:
                 out[elements, nu_loc:, :nu_loc] = K_up.transpose(0, 2, 1)
                 out[elements, nu_loc:, nu_loc:] = K_pp
 
-        for_each_chunk(fill, list(self._chunks(self._matrix_chunk())))
+        chunks = list(self._chunks(self._matrix_chunk()))
+        if worth_threads(self.n_elements * nl * nl):
+            for_each_chunk(fill, chunks)
+        else:
+            for elements in chunks:
+                fill(elements)
         return out
 
     def point_response(self, full_state,

@@ -1,4 +1,4 @@
-"""Element loops shared among a few threads.
+"""Element-matrix loops shared among a few threads.
 
 Why: NumPy's batched products and ufuncs release the GIL, and OpenBLAS runs one thread (the
 CLI's thread policy, :mod:`lce_cli.cli`), so an element loop left alone keeps one core
@@ -6,8 +6,9 @@ busy while PARDISO, the only other heavy user, is idle between factorizations.  
 chunks of one assembly write disjoint slices of one output, so they can be filled in any
 order, on any thread, with the same floating-point result bit for bit (each chunk's
 arithmetic is the same whichever thread does it).  Measured on the 3D valve's post-buckling
-model (256 Q2 hexahedra, 8 431 unknowns, 2 cores): an element-matrix set 38-41 ms on one
-thread, 25 ms on two.
+model (256 Q2 hexahedra, 8 431 unknowns, 2 cores): an element-matrix set 49 ms on one
+thread, 37 ms on two (medians of 6; 38-41 against 25 ms on a quieter hour).  Only the element
+matrices of a mesh large enough (``MIN_PARALLEL_ENTRIES``) are shared.
 
 ``LCE_ASSEMBLY_THREADS`` sets the number (1: the plain loop); by default the cores this
 process may use, at most four.  A sweep gives each worker its share (:mod:`lce_cli.sweep`).
@@ -21,9 +22,13 @@ from concurrent.futures import ThreadPoolExecutor
 
 THREADS_ENV = "LCE_ASSEMBLY_THREADS"
 MAX_DEFAULT_THREADS = 4
-# the fewest elements worth a chunk of their own on a second thread (below it the chunk's
-# fixed cost, a few NumPy calls of microseconds each, outweighs the work)
-MIN_PARALLEL_CHUNK = 16
+# the fewest element-matrix entries (elements x local dofs^2) worth sharing among threads:
+# below it the threads' hand-offs (the GIL between NumPy calls on small arrays) cost more than
+# the second core gives.  Measured on 2 cores, element-matrix sets: 3D Q2 valve, 128 elements
+# (0.9M entries) 30.1 -> 20.1 ms and 256 (1.8M) 49.0 -> 36.7 ms on two threads; 32 elements
+# (0.23M) 5.2 -> 5.4 ms; plane stress, 64 Q2 quads (21k) 0.77 -> 3.2 ms; a residual (85
+# entries an element, not a matrix) 3.7 -> 4.8 ms at 256 elements, so residuals stay on one.
+MIN_PARALLEL_ENTRIES = 500_000
 
 _pool: ThreadPoolExecutor | None = None
 _threads: int | None = None
@@ -50,6 +55,11 @@ def assembly_threads() -> int:
                 cores = os.cpu_count() or 1
             _threads = max(1, min(cores, MAX_DEFAULT_THREADS))
     return _threads
+
+
+def worth_threads(entries: int) -> bool:
+    """Are ``entries`` element-matrix entries worth the assembly threads?"""
+    return entries >= MIN_PARALLEL_ENTRIES and assembly_threads() > 1
 
 
 def for_each_chunk(fill: Callable[[slice], None], chunks: Sequence[slice]) -> None:

@@ -1,10 +1,11 @@
-"""Element loops on the assembly threads (lce_cli.forms.parallel).
+"""Element-matrix loops on the assembly threads (lce_cli.forms.parallel).
 
-Expected: the residual and the element matrices are the same bit for bit on one thread and
-on two (each chunk's arithmetic is the same whichever thread does it; the chunks write
-disjoint slices), on a 3D and a plane-stress mesh; the chunks of a loop do run on the pool's
-threads; an error in any chunk reaches the caller; a bad ``LCE_ASSEMBLY_THREADS`` is refused
-with its name and the allowed values."""
+Expected: the element matrices are the same bit for bit on one thread and on two (each
+chunk's arithmetic is the same whichever thread does it; the chunks write disjoint slices),
+on a 3D and a plane-stress mesh (split for the test below the size threshold); a mesh below
+``MIN_PARALLEL_ENTRIES`` keeps one thread; the chunks of a loop do run on the pool's threads;
+an error in any chunk reaches the caller; a bad ``LCE_ASSEMBLY_THREADS`` is refused with its
+name and the allowed values."""
 
 from __future__ import annotations
 
@@ -26,24 +27,46 @@ def threads(monkeypatch):
     return set_threads
 
 
-@pytest.mark.parametrize("model, refinement", [("3d", 1), ("plane_stress", 2)])
-def test_one_and_two_threads_assemble_the_same_numbers(model, refinement, threads):
+def _assembler_and_state(model, refinement):
     case = load_case({"scene": "microvalve", "model": model,
                       "mesh": {"refinement": refinement}})
     problem = microvalve.build(case).problem
-    assembler = problem.assembler
     rng = np.random.default_rng(3)
     state = problem.initial_state() + 1e-6 * rng.standard_normal(problem.size)
-    full, fields = problem.full_state(state, 0.4), problem.fields(0.4)
+    return problem.assembler, problem.full_state(state, 0.4), problem.fields(0.4)
+
+
+@pytest.mark.parametrize("model, refinement", [("3d", 1), ("plane_stress", 2)])
+def test_one_and_two_threads_assemble_the_same_numbers(model, refinement, threads,
+                                                       monkeypatch):
+    monkeypatch.setattr(parallel, "MIN_PARALLEL_ENTRIES", 0)  # share even a small mesh
+    assembler, full, fields = _assembler_and_state(model, refinement)
     results = {}
     for count in (1, 2):
         threads(count)
         chunks = list(assembler._chunks(assembler._matrix_chunk()))
-        results[count] = (assembler.residual(full, fields),
-                          assembler._element_matrices(full, fields), len(chunks))
-    assert results[2][2] >= 2  # the mesh is split for two threads
+        results[count] = (assembler._element_matrices(full, fields), len(chunks))
+    assert results[2][1] >= 2  # the mesh is split for two threads
     assert np.array_equal(results[1][0], results[2][0])
-    assert np.array_equal(results[1][1], results[2][1])
+
+
+def test_a_small_mesh_keeps_one_thread(threads, monkeypatch):
+    """The 3D valve at refinement 1 (32 elements, 0.23M entries) is below the threshold:
+    its chunks are the cache's, and every one is filled on the calling thread."""
+    threads(2)
+    assembler, full, fields = _assembler_and_state("3d", 1)
+    entries = assembler.n_elements * assembler.local_dofs.shape[0] ** 2
+    assert entries < parallel.MIN_PARALLEL_ENTRIES
+    used = set()
+    original = assembler.response
+
+    def response(*args, **kwargs):
+        used.add(threading.current_thread().name)
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(assembler, "response", response)
+    assembler._element_matrices(full, fields)
+    assert used == {threading.current_thread().name}
 
 
 def test_the_chunks_run_on_the_pool_threads_and_errors_reach_the_caller(threads):
