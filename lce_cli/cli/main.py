@@ -17,7 +17,7 @@ import click
 
 from lce_cli import __version__
 from lce_cli.cli.check import check_command
-from lce_cli.cli.errors import USER_ERROR
+from lce_cli.cli.errors import USER_ERROR, UserError
 from lce_cli.cli.fit import fit_command
 from lce_cli.cli.init import init_command
 from lce_cli.cli.plot import plot_command
@@ -71,6 +71,12 @@ def lce(log_level: str) -> None:
         format="lce: %(levelname)s: %(name)s: %(message)s",
         force=True,
     )
+    from lce_cli.forms.parallel import assembly_threads
+
+    try:  # the environment the library reads, judged before any work starts
+        assembly_threads()
+    except ValueError as error:
+        raise UserError(str(error)) from None
 
 
 lce.add_command(init_command)

@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import os
 from collections.abc import Callable, Sequence
-from concurrent.futures import ThreadPoolExecutor
+from typing import Any
 
 THREADS_ENV = "LCE_ASSEMBLY_THREADS"
 MAX_DEFAULT_THREADS = 4
@@ -30,7 +30,7 @@ MAX_DEFAULT_THREADS = 4
 # entries an element, not a matrix) 3.7 -> 4.8 ms at 256 elements, so residuals stay on one.
 MIN_PARALLEL_ENTRIES = 500_000
 
-_pool: ThreadPoolExecutor | None = None
+_pool: Any = None  # the ThreadPoolExecutor, made on first use (its import: 8 ms)
 _threads: int | None = None
 
 
@@ -72,6 +72,8 @@ def for_each_chunk(fill: Callable[[slice], None], chunks: Sequence[slice]) -> No
             fill(chunk)
         return
     if _pool is None:
+        from concurrent.futures import ThreadPoolExecutor
+
         _pool = ThreadPoolExecutor(threads, thread_name_prefix="lce-assembly")
     for _ in _pool.map(fill, chunks):
         pass

@@ -236,3 +236,15 @@ def test_plot_lists_the_files(runner, tmp_path, monkeypatch):
     result = invoke(runner, "plot", str(tmp_path))
     assert result.exit_code == 0
     assert result.stdout.split() == [str(tmp_path / "deflection.png"), str(tmp_path / "modes.png")]
+
+
+def test_a_bad_assembly_thread_count_is_a_user_error(monkeypatch):
+    """LCE_ASSEMBLY_THREADS is read before any work: a bad value is one error line naming it
+    and the allowed values (status 2), not a traceback from inside an assembly."""
+    import lce_cli.forms.parallel as parallel
+
+    monkeypatch.setattr(parallel, "_threads", None)
+    monkeypatch.setenv(parallel.THREADS_ENV, "two")
+    case = Path(__file__).resolve().parents[2] / "cases" / "microvalve.yaml"
+    result = CliRunner().invoke(lce, ["check", str(case)])
+    assert_user_error(result, "LCE_ASSEMBLY_THREADS", "1 or more", "'two'")
