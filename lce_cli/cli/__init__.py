@@ -15,7 +15,9 @@ MKL's threads (Intel OpenMP) go to sleep as soon as a parallel region ends
 (``KMP_BLOCKTIME=0`` unless set) instead of spinning 200 ms for the next one: between two
 factorizations the process assembles, on the assembly threads (:mod:`lce_cli.forms.parallel`),
 and a spinning MKL thread takes one of the two cores from them.  Measured on the full 3D
-valve: user time 35.2 -> 24.8 s for the same 18-20 s of wall time.
+valve, the same code with and without, 6 pairs: wall 0.92 (0.83-1.01), CPU 32.5 against
+44.3 s; a factorization alone is a little slower for it (8.4k unknowns: 40-52 against 37-39
+ms), so small runs gain nothing.
 """
 
 import os

@@ -360,11 +360,10 @@ class MixedAssembler:
     def _parallel_chunk(self, chunk: int) -> int:
         """``chunk``, made small enough that every assembly thread gets two chunks, where the
         element matrices are work enough to share (:func:`worth_threads`)."""
-        threads = assembly_threads()
         nl = self.local_dofs.shape[0]
-        if threads < 2 or not worth_threads(self.n_elements * nl * nl):
+        if not worth_threads(self.n_elements * nl * nl):
             return chunk
-        return max(1, min(chunk, -(-self.n_elements // (2 * threads))))
+        return max(1, min(chunk, -(-self.n_elements // (2 * assembly_threads()))))
 
     # ------------------------------------------------------------------ forms
     def energy(self, full_state: np.ndarray, fields: ElementFields) -> float:
@@ -378,8 +377,7 @@ class MixedAssembler:
         """Full residual vector (internal forces and constraint residuals)."""
         local = np.empty((self.local_dofs.shape[0], self.n_elements))
         d = self.dim
-
-        def fill(elements):  # one thread: a residual is too little work to share (measured)
+        for elements in self._chunks():  # on one thread: too little work to share (parallel)
             resp = self.response(full_state, fields, elements, with_tangent=False)
             dx = self.dx[elements]
             P = resp.stress[:d, :d]
@@ -389,9 +387,6 @@ class MixedAssembler:
                 f_p = np.einsum("eq,meq->me", resp.constraint * dx,
                                 self.pressure_basis[:, elements])
                 local[self.n_local_nodes * d :, elements] = f_p
-
-        for elements in self._chunks():
-            fill(elements)
         return np.bincount(self.local_dofs.ravel(), weights=local.ravel(), minlength=self.size)
 
     # The last element-matrix sets, by the digest of (state, fields).  Why: the problems of a
