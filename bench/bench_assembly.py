@@ -116,8 +116,14 @@ def run_one(target: int, backend: str, repeats: int) -> dict:
     state = x0 - step(problem.residual(x0, s))
     del step
 
+    from lce_cli.forms import parallel
+
     t_res, R = _best(lambda: problem.residual(state, s), repeats)
     t_tan, K = _best(lambda: problem.tangent(state, s), repeats)
+    threads = parallel.assembly_threads()
+    parallel._threads = 1  # the same tangent with the element matrices on one thread
+    t_tan_one, _ = _best(lambda: problem.tangent(state, s), repeats)
+    parallel._threads = threads
     rss_assembly = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
 
     tracemalloc.start()
@@ -133,6 +139,7 @@ def run_one(target: int, backend: str, repeats: int) -> dict:
     return {
         "dofs": problem.size, "elements": problem.assembler.n_elements, "backend": backend,
         "nnz": int(K.nnz), "setup": setup, "residual": t_res, "tangent": t_tan,
+        "tangent_one_thread": t_tan_one, "threads": threads,
         "factorize": t_fac, "solve": t_sol, "py_peak_mb": py_peak / 2**20,
         "rss_assembly_mb": rss_assembly / 1024,
         "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
@@ -186,7 +193,7 @@ def main(argv=None) -> int:
             print(f"note: {var}={os.environ[var]} is set; BLAS timings may be pessimistic")
 
     header = (f"{'dofs':>8} {'elems':>6} {'solver':>8} {'resid s':>8} {'tangent s':>9} "
-              f"{'factor s':>9} {'solve s':>8} {'iter s':>8} {'asm/slv':>7} "
+              f"{'1 thread':>9} {'factor s':>9} {'solve s':>8} {'iter s':>8} {'asm/slv':>7} "
               f"{'py MB':>7} {'rss MB':>7}")
     print(header)
     print("-" * len(header))
@@ -213,7 +220,8 @@ def main(argv=None) -> int:
             assembly = row["residual"] + row["tangent"]
             solve = row["factorize"] + row["solve"]
             print(f"{row['dofs']:>8} {row['elements']:>6} {backend:>8} {row['residual']:>8.3f} "
-                  f"{row['tangent']:>9.3f} {row['factorize']:>9.3f} {row['solve']:>8.3f} "
+                  f"{row['tangent']:>9.3f} {row['tangent_one_thread']:>9.3f} "
+                  f"{row['factorize']:>9.3f} {row['solve']:>8.3f} "
                   f"{assembly + solve:>8.3f} {assembly / solve:>7.2f} {row['py_peak_mb']:>7.0f} "
                   f"{row['rss_mb']:>7.0f}", flush=True)
     print()
@@ -222,6 +230,10 @@ def main(argv=None) -> int:
           "asm/slv = assembly / (factor + solve).")
     print("py MB: tracemalloc peak of one residual + tangent assembly; rss MB: ru_maxrss of "
           "the row's process (setup, assembly and factorization).")
+    if rows:
+        print(f"tangent: its element matrices on {rows[-1]['threads']} assembly thread(s)"
+              " (LCE_ASSEMBLY_THREADS; lce_cli.forms.parallel); 1 thread: the same tangent on"
+              " one.")
     print(f"BLAS kernel: {blas}")
     if args.json:
         with open(args.json, "w") as handle:
