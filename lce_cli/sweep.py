@@ -446,9 +446,9 @@ class _FreshProcesses:
                             "PYTHONPATH": package_root + (os.pathsep + path if path else "")}
         # one share of the cores per worker: MKL (PARDISO) and OpenBLAS would otherwise each
         # start a thread per core in every worker and the workers would fight over them
-        from lce_cli.forms.parallel import THREADS_ENV
+        from lce_cli.forms.parallel import THREADS_ENV, usable_cores
 
-        share = str(max(1, (os.cpu_count() or 1) // workers))
+        share = str(max(1, usable_cores() // workers))
         for variable in ("MKL_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
                          THREADS_ENV):
             self.environment.setdefault(variable, share)

@@ -232,10 +232,9 @@ class PathStability:
         eigenvalue and its linearised buckling load parameter.  Both need K0^{-1} (shift-invert
         Lanczos at shift 0, which lies below the spectrum of a class stable there, and
         Arnoldi on K0^{-1} K_sigma): one assembly and factorization of K0 serve both, and
-        Arnoldi starts from
-        the lowest mode of (K0, M), which lies close to the buckling mode.  Where K0 does not
-        factorize (a rigid-body mode left free: the eigen-solve then says so) each makes its
-        own, as before."""
+        Arnoldi starts from the lowest mode of (K0, M), which lies close to the buckling
+        mode.  Where K0 does not factorize (a rigid-body mode left free: the eigen-solve then
+        says so) each makes its own, as before."""
         shared: dict[str, Any] = {}
         if self.share_reference:
             tangent = stability_tangent(self.views[label], state, 0.0)

@@ -478,12 +478,7 @@ class MixedAssembler:
                 out[elements, nu_loc:, :nu_loc] = K_up.transpose(0, 2, 1)
                 out[elements, nu_loc:, nu_loc:] = K_pp
 
-        chunks = list(self._chunks(self._matrix_chunk()))
-        if worth_threads(self.n_elements * nl * nl):
-            for_each_chunk(fill, chunks)
-        else:
-            for elements in chunks:
-                fill(elements)
+        for_each_chunk(fill, list(self._chunks(self._matrix_chunk())), self.n_elements * nl * nl)
         return out
 
     def point_response(self, full_state,

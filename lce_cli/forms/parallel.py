@@ -49,12 +49,16 @@ def assembly_threads() -> int:
             if _threads < 1:
                 raise ValueError(f"{THREADS_ENV} must be 1 or more, got {value!r}")
         else:
-            try:
-                cores = len(os.sched_getaffinity(0))
-            except AttributeError:  # no affinity call on this platform
-                cores = os.cpu_count() or 1
-            _threads = max(1, min(cores, MAX_DEFAULT_THREADS))
+            _threads = min(usable_cores(), MAX_DEFAULT_THREADS)
     return _threads
+
+
+def usable_cores() -> int:
+    """The processors this process may run on (its affinity where the platform tells it)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # no affinity call on this platform
+        return os.cpu_count() or 1
 
 
 def worth_threads(entries: int) -> bool:
@@ -62,15 +66,17 @@ def worth_threads(entries: int) -> bool:
     return entries >= MIN_PARALLEL_ENTRIES and assembly_threads() > 1
 
 
-def for_each_chunk(fill: Callable[[slice], None], chunks: Sequence[slice]) -> None:
-    """``fill(chunk)`` for every chunk, on the assembly threads where there are several of
-    both (an exception in any chunk is raised here)."""
+def for_each_chunk(fill: Callable[[slice], None], chunks: Sequence[slice],
+                   entries: int) -> None:
+    """``fill(chunk)`` for every chunk, on the assembly threads where the work of the loop
+    (``entries`` element-matrix entries) is worth them (:func:`worth_threads`) and there
+    are several chunks; else on this thread.  An exception in any chunk is raised here."""
     global _pool
-    threads = assembly_threads()
-    if threads < 2 or len(chunks) < 2:
+    if not worth_threads(entries) or len(chunks) < 2:
         for chunk in chunks:
             fill(chunk)
         return
+    threads = assembly_threads()
     if _pool is None:
         from concurrent.futures import ThreadPoolExecutor
 

@@ -131,12 +131,11 @@ def draw_each(functions: Sequence[Callable[[Results, Path], Path | None]], resul
 def _two_processes() -> bool:
     import os
 
+    from lce_cli.forms.parallel import usable_cores
+
     if os.environ.get(PROCESSES_ENV, "").strip() == "1" or not hasattr(os, "fork"):
         return False
-    try:
-        return len(os.sched_getaffinity(0)) >= 2
-    except AttributeError:  # no affinity call on this platform
-        return (os.cpu_count() or 1) >= 2
+    return usable_cores() >= 2
 
 
 def _child_names(pid: int, read_end: int, count: int) -> list[str | None] | None:

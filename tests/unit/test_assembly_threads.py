@@ -18,6 +18,8 @@ import lce_cli.forms.parallel as parallel
 from lce_cli.config import load_case
 from lce_cli.scenes import microvalve
 
+WORTH = parallel.MIN_PARALLEL_ENTRIES  # a loop whose work is worth the threads
+
 
 @pytest.fixture
 def threads(monkeypatch):
@@ -76,7 +78,7 @@ def test_the_chunks_run_on_the_pool_threads_and_errors_reach_the_caller(threads)
     def fill(chunk):
         seen.append((chunk.start, threading.current_thread().name))
 
-    parallel.for_each_chunk(fill, [slice(i, i + 1) for i in range(6)])
+    parallel.for_each_chunk(fill, [slice(i, i + 1) for i in range(6)], WORTH)
     assert sorted(start for start, _ in seen) == list(range(6))
     assert all(name.startswith("lce-assembly") for _, name in seen)
 
@@ -85,14 +87,14 @@ def test_the_chunks_run_on_the_pool_threads_and_errors_reach_the_caller(threads)
             raise ValueError("chunk 3")
 
     with pytest.raises(ValueError, match="chunk 3"):
-        parallel.for_each_chunk(fail, [slice(i, i + 1) for i in range(6)])
+        parallel.for_each_chunk(fail, [slice(i, i + 1) for i in range(6)], WORTH)
 
 
 def test_one_thread_is_the_plain_loop(threads):
     threads(1)
     names = []
     parallel.for_each_chunk(lambda chunk: names.append(threading.current_thread().name),
-                            [slice(0, 1), slice(1, 2)])
+                            [slice(0, 1), slice(1, 2)], WORTH)
     assert names == [threading.current_thread().name] * 2
 
 
