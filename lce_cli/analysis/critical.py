@@ -56,7 +56,13 @@ far as the coarse mesh says.  The fine search then runs over the rest, and
 ``SCREEN_TRUST`` of itself between the meshes, ten times less than the margin); where it
 does not hold, the fine mesh searches every class.  On the 3D valve seven of its eight
 classes are screened out (coarse eigenvalue ratios 0.50-1.00 at the crossing, predictions
-1.9-9 times it).
+1.9-9 times it).  The coarse crossings also start the fine secants (``starts`` of
+:func:`first_critical`): the crossing moves little between the meshes (0.027 K on the 3D
+valve), and the first trial from there is the zero of the quadratic through mu0, its slope
+at s = 0 (v0^T K_sigma v0, a by-product of the prediction) and the start
+(:func:`quadratic_crossing`), so one more point ends the secant, where the one from the
+linearised prediction (0.07 K below) needed two: the fine search's path solves 3 -> 2,
+eigen-solves 5 -> 4, the same criterion ending both.
 
 :func:`locate_crossing` is the one sign-change routine of the package (Illinois regula falsi
 on a scalar function of the load parameter, each evaluation a Newton solve of the path).
@@ -100,6 +106,28 @@ def secant_crossing(evaluate: Callable[[float, Any], tuple[float, Any]],
         f, payload = evaluate(trial, p_b)
         points.append((trial, f, payload))
     return None
+
+
+def quadratic_crossing(mu0: float, slope: float, s1: float, mu1: float,
+                       s_max: float) -> float | None:
+    """The zero nearest ``s1`` in (0, s_max] of mu(s) = mu0 + slope s + c s^2 through
+    (s1, mu1): the first trial of a secant started at s1 (a coarser mesh's crossing) that
+    knows mu and its slope at s = 0.  Why: mu(s) bends, and the plain secant from (0, mu0)
+    lands 0.0016 K off on the 3D valve where this lands 0.0003 K off (then one more point
+    ends the secant); None without a finite slope or a real zero in range."""
+    if not (math.isfinite(slope) and s1 > 0 and math.isfinite(mu1)):
+        return None
+    curvature = (mu1 - mu0 - slope * s1) / s1**2
+    if curvature == 0:
+        roots = [-mu0 / slope] if slope != 0 else []
+    else:
+        discriminant = slope**2 - 4.0 * curvature * mu0
+        if discriminant < 0:
+            return None
+        root = math.sqrt(discriminant)
+        roots = [(-slope + root) / (2 * curvature), (-slope - root) / (2 * curvature)]
+    inside = [r for r in roots if 0.0 < r <= s_max]
+    return min(inside, key=lambda r: abs(r - s1)) if inside else None
 
 
 # ----------------------------------------------------------------------------- classes
@@ -180,6 +208,8 @@ class PathStability:
         self.eigensolves = 0
         self.shift: dict[str, float | None] = {label: None for label in views}
         self._modes: dict[str, np.ndarray] = {}  # the last mode per class (eigen's start)
+        # d mu / ds at the reference state per class, where :meth:`predict` learnt it
+        self.slopes: dict[str, float] = {}
         # :meth:`reference` shares K0's factorization between the eigen-solve and the
         # prediction: ``lowest`` then takes ``factorization=`` and ``linear_buckling``
         # ``factorization=`` and ``start=`` keywords
@@ -221,11 +251,18 @@ class PathStability:
         return value, mode
 
     def predict(self, label: str, state, s: float, **shared) -> float:
+        """The class's linearised buckling load parameter (inf: none); where the predictor
+        gives it (a :class:`~lce_cli.solver.stability.LinearBuckling`), the slope of the
+        lowest eigenvalue there is kept in ``slopes``."""
         self.eigensolves += 1
         try:
-            return float(self._linear_buckling(self.views[label], state, s, **shared))
+            result = self._linear_buckling(self.views[label], state, s, **shared)
         except SolverError:  # no positive multiplier: the prestress does not destabilise
             return math.inf
+        slope = getattr(result, "start_slope", math.nan)
+        if math.isfinite(slope):
+            self.slopes[label] = slope
+        return float(getattr(result, "load_parameter", result))
 
     def reference(self, label: str, state) -> tuple[float, float]:
         """(mu0, predicted) of a class at the stress-free state ``state`` (s = 0): its lowest
@@ -278,13 +315,16 @@ class _Imperfect:
 
 
 def first_critical(stability: PathStability, s_max: float, tolerance: float,
-                   order: Sequence[str] | None = None, max_march: int = 16) -> CriticalResult:
+                   order: Sequence[str] | None = None, max_march: int = 16,
+                   starts: dict[str, float] | None = None) -> CriticalResult:
     """The first sign change of the lowest eigenvalue over all classes on (0, s_max].
 
     On an imperfect path (module docstring) the crossing is fitted with at most
-    ``max_march`` further path solves, and the result says so (``imperfect``).  Raises
-    :class:`SolverError` only for a class unstable at the reference state, or when no point
-    beyond the reference can be solved at all."""
+    ``max_march`` further path solves, and the result says so (``imperfect``).  ``starts``:
+    per class, a load parameter near its crossing known from elsewhere (a coarser mesh's
+    crossing): its secant starts there instead of at the linearised prediction (module
+    docstring).  Raises :class:`SolverError` only for a class unstable at the reference
+    state, or when no point beyond the reference can be solved at all."""
     labels = list(order or stability.views)
     state0 = stability.path.initial_state()
     info = {label: ClassStability(label) for label in labels}
@@ -510,28 +550,41 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
         return locate_crossing(evaluator(label), low, high, tolerance)
 
     def refine(label, limit, deferred):
-        """Secant from the reference and the prediction; where it strays, the class's point
-        at the prediction goes into ``deferred`` (the bracket walk, :func:`walk`, is only
-        needed if no other class crosses first); the march from below where the path shows
-        itself imperfect.  The secant searches (0, ``limit``]."""
-        s_pred = min(info[label].predicted, limit)
+        """Secant from the reference and the prediction (or the class's start: ``starts``);
+        where it strays, the class's point there goes into ``deferred`` (the bracket walk,
+        :func:`walk`, is only needed if no other class crosses first); the march from below
+        where the path shows itself imperfect.  The secant searches (0, ``limit``]."""
+        start = (starts or {}).get(label, math.nan)
+        given = 0.0 < start <= limit
+        s_pred = start if given else min(info[label].predicted, limit)
         mu0 = info[label].eigenvalue_reference
         try:
             x_pred = stability.advance(state0, 0.0, s_pred)
             mu_pred, mode_pred = stability.eigen(label, x_pred, s_pred)
         except SolverError as error:
+            where = "start" if given else "prediction"
             return march(label, _Beyond(
-                s_pred, None, f"the path solve to the prediction s = {s_pred:.6g} failed"
+                s_pred, None, f"the path solve to the {where} s = {s_pred:.6g} failed"
                               f" ({type(error).__name__}: {error})"))
         records[label].append((s_pred, mu_pred))
         solved[label].append((s_pred, mu_pred, x_pred, mode_pred))
         evaluate = evaluator(label)
         try:
             found = None
-            if math.isfinite(info[label].predicted):
-                found = secant_crossing(evaluate, (0.0, mu0, (0.0, state0, None)),
-                                        (s_pred, mu_pred, (s_pred, x_pred, mode_pred)),
-                                        tolerance, limit)
+            first = (0.0, mu0, (0.0, state0, None))
+            second = (s_pred, mu_pred, (s_pred, x_pred, mode_pred))
+            trial = quadratic_crossing(mu0, stability.slopes.get(label, math.nan), s_pred,
+                                       mu_pred, limit) if given else None
+            if trial is not None and abs(trial - s_pred) >= tolerance:
+                mu_trial, payload = evaluate(trial, second[2])
+                first, second = second, (trial, mu_trial, payload)
+            if given or math.isfinite(info[label].predicted):
+                # from a start the secant stops at a quarter of the tolerance: its first trial
+                # lies close (no extra point on the 3D valve), and its last point then lies as
+                # close to the crossing as the prediction route's three (0.0026 K at the full
+                # tolerance on a 0.2 mm high valve, against 0.0003 K)
+                found = secant_crossing(evaluate, first, second,
+                                        0.25 * tolerance if given else tolerance, limit)
             if found is not None:
                 s, mu, (_, state, mode) = found
                 if mode is None:
@@ -726,14 +779,13 @@ def class_stage(path, class_problems: dict[str, Any], solvers, keep_path: bool =
                          share_reference=True)
 
 
-def class_predictor() -> Callable[[Any, np.ndarray, float], float]:
-    """``predict(view, state, s)``: the linearised buckling load parameter of a class view,
-    the views of one path sharing its prestress increment
-    (:func:`lce_cli.solver.stability.views_buckling`)."""
+def class_predictor() -> Callable[..., Any]:
+    """``predict(view, state, s)``: the linearised buckling of a class view (a
+    :class:`~lce_cli.solver.stability.LinearBuckling`), the views of one path sharing its
+    prestress increment (:func:`lce_cli.solver.stability.views_buckling`)."""
     from lce_cli.solver.stability import views_buckling
 
-    predict = views_buckling()
-    return lambda view, state, s, **shared: predict(view, state, s, **shared).load_parameter
+    return views_buckling()
 
 
 class SubspacePath:

@@ -8,6 +8,7 @@ block.
 
 from __future__ import annotations
 
+import gc
 import logging
 import sys
 from collections.abc import Sequence
@@ -98,5 +99,22 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
+def console() -> None:
+    """The ``lce`` executable: :func:`main`, then the interpreter's exit without its final
+    garbage-collection passes over everything the command left (``gc.freeze``).
+
+    Why: the interpreter's exit collects garbage several times over every object still alive
+    (NumPy, SciPy, scikit-fem, pydantic and the run's own: a few hundred thousand) before it
+    frees the modules: 0.10-0.20 s of every ``lce run`` (measured from the last line of the
+    command to the end of the process, 3 runs each: 0.10-0.20 s against 0.04 s frozen).  The
+    process ends right after, so nothing is lost: the atexit handlers (HDF5's, the PARDISO
+    handles' release, logging's) still run, and the memory goes back with the process.  Only
+    the executable does this; :func:`main` called in a longer-lived process (the tests, a
+    notebook) collects as usual."""
+    status = main()
+    gc.freeze()
+    sys.exit(status)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console()

@@ -267,8 +267,10 @@ def _load_tolerance(case, load, temperature: float | None = None) -> float:
     return 0.25 * case.analysis.critical_tolerance * ds_dT
 
 
-def critical_point(case, counts=None, load=None, labels: list[str] | None = None) -> dict:
-    """T_critical over the parity classes of the director-kept planes (or the ``labels``)."""
+def critical_point(case, counts=None, load=None, labels: list[str] | None = None,
+                   starts: dict[str, float] | None = None) -> dict:
+    """T_critical over the parity classes of the director-kept planes (or the ``labels``);
+    ``starts``: per class, where its secant starts (a coarser mesh's crossing)."""
     load = load or thermal_load(case)
     planes, notes = kept_planes(symmetry_planes(case), case.lce.director)
     model = BeamModel(case, planes, counts, load)
@@ -279,7 +281,8 @@ def critical_point(case, counts=None, load=None, labels: list[str] | None = None
                         PathSolvers.from_case(case), keep_path=labels is None
                         or classes[0].label in labels)
     classes = {c.label: c for c in classes}
-    result = first_critical(stage, s_max=1.0, tolerance=_load_tolerance(case, load))
+    result = first_critical(stage, s_max=1.0, tolerance=_load_tolerance(case, load),
+                            starts=starts)
     predictions = [c.predicted for c in result.classes.values()]
     s_linear = min(predictions) if predictions else math.inf
     return {
@@ -465,13 +468,16 @@ def _searched_critical(scene: Scene, case, recorder, checks: Checks):
     recorder.stage("critical point (all symmetry classes)" if not screened else
                    "critical point (the classes the coarser mesh keeps)", 0.0)
     labels = [c for c in coarse["class_table"] if c not in screened] if screened else None
-    fine = critical_point(case, load=load, labels=labels)
+    # the coarse crossings start the fine secants (one path solve fewer: critical module)
+    starts = {label: info.crossing for label, info in coarse["result"].classes.items()
+              if math.isfinite(info.crossing)} if coarse is not None else None
+    fine = critical_point(case, load=load, labels=labels, starts=starts)
     if screened and not screening_holds(fine["result"], coarse["result"]):
         checks.note("class screening distrusted: the first crossing moved from s ="
                     f" {coarse['s_critical']:.6g} (coarser mesh) to {fine['s_critical']:.6g},"
                     f" more than {SCREEN_TRUST:.0%}: every class searched on the fine mesh")
         scene.info["problems"] += fine["problems"]
-        fine, screened = critical_point(case, load=load), []
+        fine, screened = critical_point(case, load=load), []  # no starts: distrusted
     elif screened:
         checks.note(f"{len(screened)} of {len(coarse['class_table'])} symmetry classes judged on"
                     f" the coarser mesh only ({', '.join(screened)}): no crossing, predictions"

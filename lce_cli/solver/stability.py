@@ -509,6 +509,10 @@ class LinearBuckling:
     multipliers: np.ndarray  # all positive mu found, ascending
     modes: np.ndarray
     step: float  # the finite-difference step eps used for K_sigma
+    # v^T K_sigma v / v^T M v for the caller's ``start`` v (nan without one): where v is the
+    # lowest mode of (K0, M), the slope d mu / ds of that eigenvalue at s0 (first-order
+    # perturbation of the pencil K0 + ds K_sigma), a free by-product of K_sigma
+    start_slope: float = math.nan
 
 
 def geometric_stiffness(problem, state: np.ndarray, load_parameter: float,
@@ -659,9 +663,14 @@ def linear_buckling(problem, state: np.ndarray, load_parameter: float, count: in
     modes = vectors[:, keep].real
     order = np.argsort(multipliers)[:count]
     multipliers, modes = multipliers[order], _normalize_modes(modes[:, order], mass)
+    slope = math.nan
+    if start is not None and np.size(start) == size:
+        weight = float(start @ (mass @ start))
+        if weight > 0:
+            slope = float(start @ (k_sigma @ start)) / weight
     return LinearBuckling(load_parameter=float(load_parameter + multipliers[0]),
                           multiplier=float(multipliers[0]), mode=modes[:, 0],
-                          multipliers=multipliers, modes=modes, step=eps)
+                          multipliers=multipliers, modes=modes, step=eps, start_slope=slope)
 
 
 def views_buckling() -> Callable:

@@ -75,3 +75,29 @@ def test_the_command_line_runs_openblas_on_one_thread_unless_told():
     bare = {k: v for k, v in os.environ.items() if k != "OPENBLAS_NUM_THREADS"}
     assert _threads_seen(bare) == "1"
     assert _threads_seen({**bare, "OPENBLAS_NUM_THREADS": "2"}) == "2"
+
+
+EXECUTABLE_PROBE = """
+import atexit, gc, sys
+atexit.register(lambda: print("FROZEN", gc.get_freeze_count() > 0, file=sys.stderr))
+sys.argv = ["lce"] + {args!r}
+from lce_cli.cli.main import console
+console()
+"""
+
+
+@pytest.mark.parametrize(("args", "status"), [(["--version"], 0),
+                                              (["check", "no/such/case.yaml"], 2)])
+def test_executable_keeps_main_status_and_freezes_before_exit(args, status):
+    """The ``lce`` executable (``console``, the project's script) exits with :func:`main`'s
+    status and freezes what is left for the interpreter's exit (no final collection over it),
+    while the atexit handlers still run (this probe's is one)."""
+    done = subprocess.run([sys.executable, "-c", EXECUTABLE_PROBE.format(args=args)],
+                          capture_output=True, text=True, cwd=ROOT, timeout=120)
+    assert done.returncode == status, done.stderr
+    assert "FROZEN True" in done.stderr
+
+
+def test_project_script_is_the_console_entry_point():
+    text = (ROOT / "pyproject.toml").read_text()
+    assert 'lce = "lce_cli.cli.main:console"' in text

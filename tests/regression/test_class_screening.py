@@ -1,10 +1,12 @@
 """Class screening on the coarse mesh (``analysis.class_screening``) against the search of every
 class on the fine mesh, on and off the paper's layout.
 
-The unscreened search is the independent route: the screened one must give its critical
-temperature, mode and error estimate to round-off (1e-7 K: both end in the same secant on the
-same class), mark the classes it judged on the coarse mesh, and fall back to the full search
-when its premise fails.
+The unscreened search is the independent route: the screened one must give its mode, its
+coarse-mesh crossing to round-off (the same coarse search), and its critical temperature
+within the search's tolerance (a quarter of ``analysis.critical_tolerance``: its secant starts
+at the coarse crossing, the unscreened one at the linearised prediction), both within that
+tolerance of the crossing converged to a thousandth of it; it must mark the classes it judged
+on the coarse mesh, and fall back to the full search when its premise fails.
 """
 
 import math
@@ -42,10 +44,16 @@ def _pair(tmp_path, name, overrides):
 ], ids=["paper", "flat", "additive", "director_y", "free_height"])
 def test_screened_search_gives_the_full_search_answer(tmp_path, overrides):
     screened, full = _pair(tmp_path, "v", overrides)
+    converged = run_case(CASE, out=tmp_path / "converged", overrides=[
+        *COARSE, *overrides, "analysis.class_screening=none", "analysis.critical_tolerance=1e-5"])
     assert screened["status"] == full["status"] == "ok"
-    assert screened["critical_mode"] == full["critical_mode"]
-    for key in ("T_critical", "T_critical_coarse", "T_critical_error_estimate"):
-        assert screened["quantities"][key] == pytest.approx(full["quantities"][key], abs=1e-7)
+    assert screened["critical_mode"] == full["critical_mode"] == converged["critical_mode"]
+    assert screened["quantities"]["T_critical_coarse"] == pytest.approx(
+        full["quantities"]["T_critical_coarse"], abs=1e-7)
+    tolerance = 0.25 * 0.01  # a quarter of the default analysis.critical_tolerance (K)
+    exact = converged["quantities"]["T_critical"]
+    for summary in (screened, full):
+        assert summary["quantities"]["T_critical"] == pytest.approx(exact, abs=tolerance)  # measured: 1e-5 K (screened), 3e-4 K (full)
     table = screened["stability_classes"]
     assert set(table) == set(full["stability_classes"])
     assert table[screened["critical_mode"]]["mesh"] == "fine"
