@@ -52,8 +52,8 @@ def test_screened_search_gives_the_full_search_answer(tmp_path, overrides):
         full["quantities"]["T_critical_coarse"], abs=1e-7)
     tolerance = 0.25 * 0.01  # a quarter of the default analysis.critical_tolerance (K)
     exact = converged["quantities"]["T_critical"]
-    for summary in (screened, full):
-        assert summary["quantities"]["T_critical"] == pytest.approx(exact, abs=tolerance)  # measured: 1e-5 K (screened), 3e-4 K (full)
+    for summary in (screened, full):  # measured: within 1e-5 K (screened), 3e-4 K (full)
+        assert summary["quantities"]["T_critical"] == pytest.approx(exact, abs=tolerance)
     table = screened["stability_classes"]
     assert set(table) == set(full["stability_classes"])
     assert table[screened["critical_mode"]]["mesh"] == "fine"
