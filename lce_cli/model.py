@@ -173,6 +173,83 @@ class _ReducedPattern:
         return sp.csr_matrix((data, self.indices, self.indptr), shape=matrix.shape)
 
     @classmethod
+    def unconstrained(cls, assembler) -> _ReducedPattern:
+        """The pattern of every dof of ``assembler`` (no constraint), from its dof blocks
+        (:meth:`from_blocks`) where it has them, else from the element dofs."""
+        blocks = getattr(assembler, "dof_blocks", None)
+        if blocks is None:
+            return cls(assembler.local_dofs, np.arange(assembler.size), assembler.size)
+        return cls.from_blocks(*blocks(), assembler.size)
+
+    @classmethod
+    def from_blocks(cls, local_block: np.ndarray, local_offset: np.ndarray,
+                    element_blocks: np.ndarray, block_start: np.ndarray,
+                    block_size: np.ndarray, size: int) -> _ReducedPattern:
+        """The unconstrained pattern from dof blocks: the dofs of a node (its components) or
+        of an element's pressure are one block each, contiguous and in dof order
+        (``block_start``, ``block_size``); element e holds blocks ``element_blocks[:, e]``,
+        and its local dof j is dof ``local_offset[j]`` of its block ``local_block[j]``.
+
+        Why: the entries couple whole blocks, so the sort that finds the pattern runs over
+        block pairs (28^2 per Q2/P1disc hexahedron, not 85^2): every dof row of a block has
+        the same columns (the blocks of its block row, expanded), and an element entry's
+        position is its row's start plus its block pair's column offset plus its column's
+        offset in that block.  The result is the element-dof route's (:meth:`__init__`)
+        entry for entry (tested); measured on the 3D valve's critical model (4.3k unknowns)
+        90 -> 25 ms."""
+        n_blocks = block_start.size
+        n_local_blocks, ne = element_blocks.shape
+        block_start = block_start.astype(np.int64)
+        block_size = block_size.astype(np.int64)
+        rows = np.broadcast_to(element_blocks.T[:, :, None], (ne,) + (n_local_blocks,) * 2)
+        cols = np.broadcast_to(element_blocks.T[:, None, :], (ne,) + (n_local_blocks,) * 2)
+        keys = rows.ravel().astype(np.int64) * n_blocks + cols.ravel()
+        order = np.argsort(keys)
+        sorted_keys = keys[order]
+        first = np.empty(keys.size, dtype=bool)
+        first[:1] = True
+        np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=first[1:])
+        pair_of = np.empty(keys.size, dtype=np.intp)  # (e, la, lb) -> its block pair
+        pair_of[order] = np.cumsum(first) - 1
+        pairs = sorted_keys[first]
+        pair_row, pair_col = pairs // n_blocks, pairs % n_blocks
+        width = block_size[pair_col]  # columns a pair adds to each row of its block row
+        before = np.cumsum(width) - width  # columns of all earlier pairs (exclusive)
+        row_pairs = np.zeros(n_blocks + 1, dtype=np.int64)
+        np.cumsum(np.bincount(pair_row, minlength=n_blocks), out=row_pairs[1:])
+        row_length = np.bincount(pair_row, weights=width, minlength=n_blocks).astype(np.int64)
+        template_start = before[row_pairs[:-1]]  # a block row's columns in ``template``
+        offset_in_row = before - template_start[pair_row]  # a pair's first column in its row
+        template = np.repeat(block_start[pair_col], width) + (
+            np.arange(int(width.sum())) - np.repeat(before, width))
+        entries = block_size * row_length
+        base = np.cumsum(entries) - entries  # the first entry of each block's rows
+        nnz = int(entries.sum())
+        dof_block = np.repeat(np.arange(n_blocks), block_size)
+        dof_offset = np.arange(size) - block_start[dof_block]
+        pattern = cls.__new__(cls)
+        pattern._scale, pattern._full_rows = None, None
+        pattern.n_free, pattern.nnz, pattern._key_cache = size, nnz, None
+        pattern.indptr = np.empty(size + 1, dtype=np.int64)
+        pattern.indptr[:-1] = base[dof_block] + dof_offset * row_length[dof_block]
+        pattern.indptr[-1] = nnz
+        row_of = np.repeat(np.arange(size), row_length[dof_block])
+        pattern.indices = template[template_start[dof_block][row_of]
+                                   + np.arange(nnz) - pattern.indptr[row_of]].astype(np.int32)
+        del row_of
+        pattern._scaled_slots = pattern._slot_scale = None
+        local_pairs = (local_block[:, None] * n_local_blocks + local_block[None, :]).ravel()
+        pair = pair_of.reshape(ne, -1)[:, local_pairs]  # (e, nl * nl)
+        row_block = element_blocks[local_block].T  # (e, nl): the block of each entry's row
+        nl = local_block.size
+        row_first = base[row_block] + local_offset[None, :] * row_length[row_block]
+        slot = offset_in_row[pair].reshape(ne, nl, nl)
+        slot += row_first[:, :, None]
+        slot += local_offset[None, None, :]
+        pattern.slot = slot.reshape(-1).astype(np.intp, copy=False)
+        return pattern
+
+    @classmethod
     def for_problem(cls, assembler, mapping: np.ndarray, n_free: int) -> _ReducedPattern:
         """The pattern of a problem on ``assembler``: from the second problem on, restricted
         from the assembler's unconstrained pattern (built then, kept on it) where ``mapping``
@@ -186,9 +263,9 @@ class _ReducedPattern:
         full = assembler.shared_pattern
         if full is None:
             assembler.problem_patterns += 1
-            if assembler.problem_patterns == 1:  # one problem may be all: no shared pattern
-                return cls(assembler.local_dofs, mapping, n_free)
-            full = cls(assembler.local_dofs, np.arange(assembler.size), assembler.size)
+            if assembler.problem_patterns == 1 and getattr(assembler, "problem_count", 1) <= 1:
+                return cls(assembler.local_dofs, mapping, n_free)  # no shared pattern
+            full = cls.unconstrained(assembler)
             assembler.shared_pattern = full
         if full._full_rows is None:
             full._full_rows = full._rows().astype(np.int32)

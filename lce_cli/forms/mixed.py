@@ -223,6 +223,25 @@ class MixedAssembler:
     def simplex(self) -> bool:
         return self.cell_type in ("tet", "tri")
 
+    def dof_blocks(self) -> tuple[np.ndarray, ...]:
+        """The dofs as blocks, for :meth:`lce_cli.model._ReducedPattern.from_blocks`: a node's
+        components (dofs dim * node + i) and an element's pressure coefficients (dofs
+        n_u + npp * e + m) are one block each; ``(local_block, local_offset,
+        element_blocks, block_start, block_size)`` in ``local_dofs``' ordering."""
+        d, na, npp = self.dim, self.n_local_nodes, self.pressure_per_element
+        local_block = np.concatenate([np.repeat(np.arange(na), d), np.full(npp, na)])
+        local_offset = np.concatenate([np.tile(np.arange(d), na), np.arange(npp)])
+        element_blocks = self.node_dofs
+        block_start = d * np.arange(self.n_nodes)
+        block_size = np.full(self.n_nodes, d)
+        if npp:
+            element_blocks = np.vstack([element_blocks,
+                                        self.n_nodes + np.arange(self.n_elements)[None, :]])
+            block_start = np.concatenate([block_start,
+                                          self.n_u + npp * np.arange(self.n_elements)])
+            block_size = np.concatenate([block_size, np.full(self.n_elements, npp)])
+        return local_block, local_offset, element_blocks, block_start, block_size
+
     def point_coordinates(self, elements=slice(None)) -> np.ndarray:
         """Reference coordinates (3, ne, nq) of the quadrature points of ``elements`` (an index
         array or slice), where director and temperature fields are evaluated; z = 0 on a 2D

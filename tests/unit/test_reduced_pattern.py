@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from skfem import MeshHex, MeshQuad
+from skfem import MeshHex, MeshQuad, MeshTet, MeshTri
 
 from lce_cli.forms.mixed import MixedAssembler
 from lce_cli.model import Constraints, _ReducedPattern
@@ -35,6 +35,40 @@ def test_restricted_pattern_equals_the_direct_one(mesh, kinematics):
         _assert_same(_ReducedPattern.for_problem(assembler, mapping, size),
                      _ReducedPattern(assembler.local_dofs, mapping, size))
     # the first problem built its own; the later ones were restricted from the shared one
+    assert assembler.shared_pattern is not None
+
+
+@pytest.mark.parametrize("mesh, kinematics", [
+    (MeshHex.init_tensor(np.linspace(0, 1, 5), np.linspace(0, 0.5, 3), np.linspace(0, 0.3, 3)),
+     "3d"),
+    (MeshQuad.init_tensor(np.linspace(0, 1, 5), np.linspace(0, 0.4, 3)), "plane_strain"),
+    (MeshQuad.init_tensor(np.linspace(0, 1, 5), np.linspace(0, 0.4, 3)), "plane_stress"),
+    (MeshTet.init_tensor(np.linspace(0, 1, 4), np.linspace(0, 0.5, 3), np.linspace(0, 0.3, 3)),
+     "3d"),
+    (MeshTri.init_tensor(np.linspace(0, 1, 4), np.linspace(0, 0.5, 3)), "plane_strain")],
+    ids=["hex", "quad", "quad_plane_stress", "tet_ccr", "tri_ccr"])
+def test_block_pattern_equals_the_element_dof_one(mesh, kinematics):
+    """The unconstrained pattern from the dof blocks (node components, element pressures) is
+    the one sorted from every element entry, slot for slot, with and without pressures."""
+    assembler = MixedAssembler(mesh, kinematics)
+    size = assembler.size
+    _assert_same(_ReducedPattern.unconstrained(assembler),
+                 _ReducedPattern(assembler.local_dofs, np.arange(size), size))
+
+
+def test_a_model_of_several_problems_restricts_all_from_the_shared_pattern():
+    """Problems made before the first tangent (a model's parity classes): the first one's
+    pattern is restricted from the shared pattern too (no pattern of its own sorted first)."""
+    mesh = MeshHex.init_tensor(np.linspace(0, 1, 4), np.linspace(0, 0.5, 3),
+                               np.linspace(0, 0.3, 2))
+    assembler = MixedAssembler(mesh, "3d")
+    assembler.problem_count = 2
+    mapping_u = Constraints(assembler.n_u, np.arange(0, 30)).reduction_map()
+    n_free_u = int(mapping_u.max()) + 1
+    mapping = np.concatenate([mapping_u, n_free_u + np.arange(assembler.n_p)])
+    size = n_free_u + assembler.n_p
+    _assert_same(_ReducedPattern.for_problem(assembler, mapping, size),
+                 _ReducedPattern(assembler.local_dofs, mapping, size))
     assert assembler.shared_pattern is not None
 
 
