@@ -35,31 +35,14 @@ _write_end: int | None = None  # in a child: the pipe to its parent
 PATH_PROCESSES_ENV = "LCE_PATH_PROCESSES"
 
 
-def allowed(environment: str | None = None, threaded_child: bool = False) -> bool:
+def allowed(environment: str | None = None) -> bool:
     """True where a second process may take a share: ``os.fork`` exists, two processors or
-    more are usable, and ``environment`` (a variable name) is not set to ``1``.
-
-    ``threaded_child``: the child will call threaded native code (PARDISO on MKL's OpenMP
-    threads).  Then also: Linux, and GNU OpenMP (libgomp) not loaded.  Why: libgomp's thread
-    team does not survive a fork, so a child's first parallel region waits for it forever
-    (seen: MKL takes its GNU threading layer when libgomp is loaded first, as gmsh loads
-    it, and the child hung in PARDISO's factorization); Intel's OpenMP, MKL's layer
-    otherwise, starts a new team in the child."""
+    more are usable, and ``environment`` (a variable name) is not set to ``1``."""
     from lce_cli.forms.parallel import usable_cores
 
     if environment and os.environ.get(environment, "").strip() == "1":
         return False
-    if not (hasattr(os, "fork") and usable_cores() >= 2):
-        return False
-    return not threaded_child or (sys.platform.startswith("linux") and not _gnu_openmp_loaded())
-
-
-def _gnu_openmp_loaded() -> bool:
-    try:
-        with open("/proc/self/maps") as maps:
-            return any("libgomp" in line for line in maps)
-    except OSError:
-        return True  # cannot tell: assume the unsafe case
+    return hasattr(os, "fork") and usable_cores() >= 2
 
 
 class Child:
@@ -69,33 +52,20 @@ class Child:
         self.pid, self._read_end, self.what = pid, read_end, what
         self._done = False
 
-    def result(self, timeout: float, fallback: str = "done here instead",
-               stall: float | None = None) -> Any | None:
+    def result(self, timeout: float, fallback: str = "done here instead") -> Any | None:
         """The child's result, or None: it failed (its traceback is on stderr), or it did
-        not end within ``timeout`` seconds, or (``stall``, Linux) its CPU time stood still
-        that long while this process waited (a child blocked for good); then it is killed,
-        with a warning naming ``what`` and ``fallback``."""
+        not end within ``timeout`` seconds (then it is killed, with a warning naming
+        ``what`` and ``fallback``)."""
         if self._done:
             return None
         self._done = True
         deadline = time.monotonic() + timeout
         chunks = []
-        busy = (_cpu_seconds(self.pid), time.monotonic())
         try:
             while True:
                 remaining = deadline - time.monotonic()
-                wait = min(remaining, 1.0) if stall else remaining
-                ready = select.select([self._read_end], [], [], max(wait, 0.0))[0] \
+                ready = select.select([self._read_end], [], [], max(remaining, 0.0))[0] \
                     if remaining > 0 else []
-                if not ready and remaining > 0 and stall:
-                    used = _cpu_seconds(self.pid)
-                    if used is None or used != busy[0]:
-                        busy = (used, time.monotonic())
-                    if used is None or time.monotonic() - busy[1] < stall:
-                        continue
-                    self._kill()
-                    warnings.warn(f"{self.what} stalled; {fallback}", stacklevel=2)
-                    return None
                 if not ready:
                     self._kill()
                     warnings.warn(f"{self.what} overran; {fallback}", stacklevel=2)
@@ -127,16 +97,6 @@ class Child:
         except ProcessLookupError:
             pass
         os.waitpid(self.pid, 0)
-
-
-def _cpu_seconds(pid: int) -> float | None:
-    """User + system CPU seconds of process ``pid`` (Linux ``/proc``), or None."""
-    try:
-        with open(f"/proc/{pid}/stat") as stat:
-            fields = stat.read().rsplit(")", 1)[1].split()
-        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-    except (OSError, ValueError, IndexError):
-        return None
 
 
 def fork(what: str) -> Child | None:

@@ -645,9 +645,6 @@ def _resume_of(point: dict | None) -> dict | None:
 # T_first_contact (the rest is summary and a figure's curve).  ``LCE_PATH_PROCESSES=1``
 # (lce_cli.forked.PATH_PROCESSES_ENV): both here.
 FREE_PATH_TIMEOUT_SECONDS = 3600.0
-# a child whose CPU time stands still this long while the parent waits is blocked for good
-# (killed; the parent follows the rest): its steps take seconds of CPU each, not minutes
-FREE_PATH_STALL_SECONDS = 30.0
 
 
 class _HandedOver(BaseException):
@@ -675,8 +672,7 @@ def free_path(case, post: PostBuckling, sides, recorder, scene: Scene) -> dict:
         saved = point["data"]
         return {"curve": [tuple(c) for c in saved.get("curve", [])],
                 "T_first_contact": _number(saved.get("T_first_contact")), "before_contact": []}
-    split = point is None and assembly_threads() >= 2 and forked.allowed(
-        forked.PATH_PROCESSES_ENV, threaded_child=True)
+    split = point is None and assembly_threads() >= 2 and forked.allowed(forked.PATH_PROCESSES_ENV)
     recorder.enter("path without the wall")
     return _follow_free(case, post, free, walls, recorder, scene.load, point, split)
 
@@ -763,8 +759,7 @@ def joined_free_path(case, post: PostBuckling, recorder, load, free: dict | None
     if not pending:
         return free
     result = pending["child"].result(FREE_PATH_TIMEOUT_SECONDS,
-                                     "the wall-free path followed here instead",
-                                     stall=FREE_PATH_STALL_SECONDS)
+                                     "the wall-free path followed here instead")
     if result is None:
         rest = _follow_free(case, post, pending["problem"], pending["walls"], recorder, load,
                             pending["point"], split=False)

@@ -6,7 +6,6 @@ fails or overruns (killed, with a warning), and the child's own view (``in_child
 from __future__ import annotations
 
 import os
-import sys
 import time
 
 import numpy as np
@@ -58,24 +57,3 @@ def test_a_cancelled_child_is_ended():
 def test_not_allowed_when_the_environment_says_one(monkeypatch):
     monkeypatch.setenv("LCE_TEST_PROCESSES", "1")
     assert not forked.allowed("LCE_TEST_PROCESSES")
-
-
-@FORKABLE
-@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="CPU time from /proc")
-def test_a_stalled_child_is_killed_with_a_warning():
-    """A child blocked for good (here asleep: no CPU time passes) is found by its CPU time
-    standing still, long before the timeout."""
-    started = time.monotonic()
-    child = forked.start(lambda: time.sleep(60), "a blocked child")
-    with pytest.warns(UserWarning, match="a blocked child stalled; done here instead"):
-        assert child.result(600, stall=1.0) is None
-    assert time.monotonic() - started < 30
-
-
-def test_a_threaded_child_is_refused_beside_gnu_openmp(monkeypatch):
-    """GNU OpenMP's thread team does not survive a fork: with libgomp loaded a child that
-    calls threaded native code is not allowed (a plain one still is)."""
-    plain = forked.allowed()
-    monkeypatch.setattr(forked, "_gnu_openmp_loaded", lambda: True)
-    assert not forked.allowed(threaded_child=True)
-    assert forked.allowed() == plain
