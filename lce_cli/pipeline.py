@@ -189,12 +189,6 @@ class Recorder:
     def write_array(self, name: str, values, attrs=None) -> None:
         self.writer.write_array(name, values, attrs)
 
-    def path_column(self, name: str):
-        return self.writer.path_column(name)
-
-    def rewrite_path(self, name: str, values) -> None:
-        self.writer.rewrite_path(name, values)
-
     def write_mode(self, index: int, fields, attrs=None) -> None:
         self.writer.write_mode(index, fields, attrs)
 

@@ -452,12 +452,10 @@ class _FreshProcesses:
         for variable in ("MKL_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS",
                          THREADS_ENV):
             self.environment.setdefault(variable, share)
-        if workers > 1:  # nor second processes for the figures or the paths (lce_cli.forked)
-            from lce_cli.forked import PATH_PROCESSES_ENV
+        if workers > 1:  # nor a second process for the figures (post.plots.draw_each)
             from lce_cli.post.plots import PROCESSES_ENV
 
             self.environment.setdefault(PROCESSES_ENV, "1")
-            self.environment.setdefault(PATH_PROCESSES_ENV, "1")
 
     def _run(self, arguments: tuple) -> dict[str, Any]:
         from lce_cli.results._jsonable import dumps

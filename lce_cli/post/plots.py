@@ -81,11 +81,13 @@ def draw_each(functions: Sequence[Callable[[Results, Path], Path | None]], resul
     ``os.fork`` exists and two processors are ours, a forked child draws every second
     figure from the results already in memory (it never touches HDF5: the run's file may
     still be open) and ends with ``os._exit`` (no atexit handler, no inherited buffer
-    flushed twice: :mod:`lce_cli.forked`); it reports the files through a pipe.  Matplotlib
-    is imported before the fork, so the child does not import it again.  Should it fail or
-    not report within ``CHILD_TIMEOUT_SECONDS``, this process draws its share too: a figure
-    is never lost to the split."""
-    from lce_cli import forked
+    flushed twice); it reports the files through a pipe.  Matplotlib is imported before the
+    fork, so the child does not import it again.  Should it fail or not report
+    within ``CHILD_TIMEOUT_SECONDS``, this process draws its share too: a figure is never
+    lost to the split."""
+    import json
+    import os
+    import sys
 
     out_dir = Path(out_dir)
     functions = list(functions)
@@ -97,23 +99,82 @@ def draw_each(functions: Sequence[Callable[[Results, Path], Path | None]], resul
         return [p for p in drawn(functions) if p is not None]
     mine, theirs = functions[0::2], functions[1::2]
     _figure()  # Matplotlib imported before the fork: the child inherits it (0.4-0.8 s less)
-    child = forked.start(lambda: [None if p is None else str(p) for p in drawn(theirs)],
-                         "the figures' second process")
+    sys.stdout.flush()
+    sys.stderr.flush()
+    read_end, write_end = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the child: its share, the file names, and out without any cleanup
+        status = 1
+        try:
+            os.close(read_end)
+            names = [None if p is None else str(p) for p in drawn(theirs)]
+            os.write(write_end, json.dumps(names).encode())
+            status = 0
+        except BaseException:  # noqa: BLE001 - the parent draws the share instead
+            import traceback
+
+            traceback.print_exc()
+        finally:
+            os._exit(status)
+    os.close(write_end)
     try:
         own = drawn(mine)
     finally:
-        names = child.result(CHILD_TIMEOUT_SECONDS, "drawn here instead")
-    if not (isinstance(names, list) and len(names) == len(theirs)):
-        names = drawn(theirs)
+        child = _child_names(pid, read_end, len(theirs))
+    if child is None:
+        child = drawn(theirs)
     ordered = [None] * len(functions)
-    ordered[0::2], ordered[1::2] = own, names
+    ordered[0::2], ordered[1::2] = own, child
     return [Path(p) for p in ordered if p is not None]
 
 
 def _two_processes() -> bool:
-    from lce_cli import forked
+    import os
 
-    return forked.allowed(PROCESSES_ENV)
+    from lce_cli.forms.parallel import usable_cores
+
+    if os.environ.get(PROCESSES_ENV, "").strip() == "1" or not hasattr(os, "fork"):
+        return False
+    return usable_cores() >= 2
+
+
+def _child_names(pid: int, read_end: int, count: int) -> list[str | None] | None:
+    """The files the child reports, or None (it failed, or it overran and was killed).  The
+    pipe is read as the child writes (to its end of file, when the child exits), so a report
+    longer than the pipe's buffer cannot stall the child before its exit."""
+    import json
+    import os
+    import select
+    import signal
+    import time
+
+    deadline = time.monotonic() + CHILD_TIMEOUT_SECONDS
+    chunks = []
+    try:
+        while True:
+            remaining = deadline - time.monotonic()
+            ready = select.select([read_end], [], [], max(remaining, 0.0))[0] \
+                if remaining > 0 else []
+            if not ready:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+                warnings.warn("the figures' second process overran; drawn here instead",
+                              stacklevel=3)
+                return None
+            chunk = os.read(read_end, 65536)
+            if not chunk:
+                break
+            chunks.append(chunk)
+    finally:
+        os.close(read_end)
+    _, status = os.waitpid(pid, 0)  # the write end is closed: the child is exiting
+    if not (os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0):
+        return None
+    try:
+        names = json.loads(b"".join(chunks).decode())
+    except ValueError:
+        return None
+    return names if isinstance(names, list) and len(names) == count else None
 
 
 def _plotter_for(scene: str) -> PlotFunction:

@@ -284,31 +284,6 @@ class ResultsWriter:
         self._n_steps = index + 1
         self._file.flush()
 
-    def path_column(self, name: str) -> np.ndarray:
-        """``path/<name>`` as written so far (one value per recorded step)."""
-        if name not in self._path:
-            return np.full(self._n_steps, np.nan)
-        return np.asarray(self._path[name][: self._n_steps], dtype=float)
-
-    def rewrite_path(self, name: str, values) -> None:
-        """Replace ``path/<name>`` (one value per recorded step, in ``step_index`` order) and
-        each step's attribute of that name: a quantity known in full only after its steps
-        were written (the wall-free deflection at the path's temperatures, where the
-        wall-free path was followed beside the path)."""
-        self._check_name(name)
-        values = np.asarray(values, dtype=float)
-        if values.shape != (self._n_steps,):
-            raise ValueError(f"path/{name}: {values.shape} values for {self._n_steps} steps")
-        if name not in self._path:
-            self._path.create_dataset(
-                name, shape=(self._n_steps,), maxshape=(None,), dtype=float, chunks=(256,),
-                fillvalue=np.nan,
-            ).attrs["units"] = self._units.get(name) or path_unit(name, self.dimension)
-        self._path[name][: self._n_steps] = values
-        for step, value in zip(self._step_index[: self._n_steps], values, strict=True):
-            self._steps[str(int(step))].attrs[name] = float(value)
-        self._file.flush()
-
     def largest_recorded(self, name: str) -> float | None:
         """The largest finite value of ``path/<name>`` written so far (None if none)."""
         if name not in self._path or self._path[name].shape[0] == 0:

@@ -42,7 +42,6 @@ import math
 import numpy as np
 from skfem import MeshHex, MeshQuad
 
-from lce_cli import forked
 from lce_cli.analysis.checks import Checks, postbuckling_checks
 from lce_cli.analysis.critical import (
     SCREEN_EIGENVALUE_FRACTION,
@@ -640,67 +639,31 @@ def _resume_of(point: dict | None) -> dict | None:
             "count": point["step"]}
 
 
-# The wall-free path past first contact goes to a second process (lce_cli.forked) while this
-# one follows the path with the walls, which needs of it only the steps before contact and
-# T_first_contact (the rest is summary and a figure's curve).  ``LCE_PATH_PROCESSES=1``
-# (lce_cli.forked.PATH_PROCESSES_ENV): both here.
-FREE_PATH_TIMEOUT_SECONDS = 3600.0
-
-
-class _HandedOver(BaseException):
-    """Leaves the wall-free path in the parent once a child has taken over its rest (a
-    ``BaseException``: no ``except Exception`` on the way catches it)."""
-
-
 def free_path(case, post: PostBuckling, sides, recorder, scene: Scene) -> dict:
     """The wall-free path (the deflection without the channel, and first contact where its
-    clearance to the walls' planes reaches zero: smooth there, unlike the penalised one).
+    clearance to the walls' planes reaches zero: smooth there, unlike the penalised one)."""
+    from lce_cli.solver.newton import newton
 
-    Where a second process is allowed (:func:`lce_cli.forked.allowed`, two assembly threads
-    or more: not in a sweep's worker) and the run is not resumed, the path's rest after the
-    step that located first contact is followed in a forked child: the result then holds
-    ``pending`` until :func:`joined_free_path` collects it (after the path with the walls).
-    Why: on two cores the two paths overlap (measured on the 3D valve, whole command, 3
-    pairs: 0.91 of the time)."""
-    from lce_cli.forms.parallel import assembly_threads
-
-    free = post.imperfect.problem()
+    load, free = scene.load, post.imperfect.problem()
     scene.info["problems"].append(free)
     walls = _walls(case, free, sides, post.perfect.mesh)  # measure only: not in the problem
     point = recorder.resume_point("free_path")
-    if point is not None and point["data"].get("done"):
-        saved = point["data"]
-        return {"curve": [tuple(c) for c in saved.get("curve", [])],
-                "T_first_contact": _number(saved.get("T_first_contact")), "before_contact": []}
-    split = point is None and assembly_threads() >= 2 and forked.allowed(forked.PATH_PROCESSES_ENV)
-    recorder.enter("path without the wall")
-    return _follow_free(case, post, free, walls, recorder, scene.load, point, split)
-
-
-def _follow_free(case, post: PostBuckling, free: FEProblem, walls, recorder, load, point,
-                 split: bool) -> dict:
-    """The wall-free path from ``point`` (a checkpoint; None: from T_critical), its tables
-    and final checkpoint written; with ``split``, handed to a child once first contact is
-    located (``pending`` in the result, nothing written yet)."""
-    from lce_cli.solver.newton import newton
-
     saved = point["data"] if point is not None else {}
     curve = [tuple(c) for c in saved.get("curve", [])]
     touch: dict = {"last": None, "T": _number(saved.get("T_first_contact"))}
     if point is not None:
         s0, x0 = point["load_parameter"], point["state"]
         touch["last"] = (s0, x0, clearance_of(walls, free, free.full_state(x0, s0), s0))
+    if saved.get("done"):
+        return {"curve": curve, "T_first_contact": touch["T"], "before_contact": []}
     # the path with the wall is this path until the beam touches: its steps are kept for it
     before_contact: list[tuple] = []
-    handover: dict = {}
 
     def clearance(full, s):
         return clearance_of(walls, free, full, s)
 
     def callback(step, s, state, info):
-        child = forked.in_child()  # the child writes nothing: the file is the parent's
-        if not child:
-            recorder.stage(f"T={load.temperature_at(s):.2f} degC", s)
+        recorder.stage(f"T={load.temperature_at(s):.2f} degC", s)
         full = free.full_state(state, s)
         curve.append((load.temperature_at(s), midspan_deflection(case, free, full)))
         here = (s, state.copy(), clearance(full, s))
@@ -710,63 +673,20 @@ def _follow_free(case, post: PostBuckling, free: FEProblem, walls, recorder, loa
         touch["last"] = here
         if here[2] > 0 and len(before_contact) == step - (point["step"] + 1 if point else 0):
             before_contact.append((step, s, here[1], dict(info)))
-        data = {"phase": info["phase"], "switch": info["switch"], "curve": curve,
-                "T_first_contact": touch["T"]}
-        if child:
-            return
-        recorder.checkpoint("free_path", step, s, state, info.get("next_step", 0.0), data)
-        if split and not handover and math.isfinite(touch["T"]):
-            handover.update(point={"step": step, "load_parameter": s, "state": state.copy(),
-                                   "step_size": info.get("next_step", 0.0),
-                                   "data": {**data, "curve": list(curve)}},
-                            problem=free, walls=walls)
-            handover["child"] = forked.fork("the wall-free path's second process")
-            if handover["child"] is not None:
-                raise _HandedOver
+        recorder.checkpoint("free_path", step, s, state, info.get("next_step", 0.0), {
+            "phase": info["phase"], "switch": info["switch"], "curve": curve,
+            "T_first_contact": touch["T"]})
 
-
-    try:
-        post.follow(case, free, callback, Events(), resume=_resume_of(point))
-    except _HandedOver:
-        return {"curve": curve, "T_first_contact": touch["T"],
-                "before_contact": before_contact, "pending": handover}
-    except BaseException:
-        if forked.in_child():
-            forked.fail()  # the parent follows the rest itself
-        raise
-    last = touch["last"]
-    if forked.in_child():
-        forked.finish({"curve": curve, "last": (last[0], last[1])})
-    _free_path_written(recorder, curve, touch["T"], last[0], last[1])
-    return {"curve": curve, "T_first_contact": touch["T"],
-            "before_contact": before_contact if point is None else []}
-
-
-def _free_path_written(recorder, curve, T_first_contact: float, s: float, state) -> None:
-    """The wall-free path's tables and its final ("done") checkpoint."""
+    recorder.enter("path without the wall")
+    post.follow(case, free, callback, Events(), resume=_resume_of(point))
     recorder.write_array("free_path/temperature", np.array([c[0] for c in curve]))
     recorder.write_array("free_path/midspan_deflection", np.array([c[1] for c in curve]))
-    recorder.checkpoint("free_path", len(curve), s, state, 0.0, {
+    last = touch["last"]
+    recorder.checkpoint("free_path", len(curve), last[0], last[1], 0.0, {
         "done": True, "phase": "buckled", "switch": None, "curve": curve,
-        "T_first_contact": T_first_contact})
-
-
-def joined_free_path(case, post: PostBuckling, recorder, load, free: dict | None) -> dict | None:
-    """``free`` with its rest collected from its child (:func:`free_path`), the tables and
-    final checkpoint written; where the child failed or overran, the rest is followed here
-    from the hand-over point (the same path: the child's answers, one process later)."""
-    pending = (free or {}).get("pending")
-    if not pending:
-        return free
-    result = pending["child"].result(FREE_PATH_TIMEOUT_SECONDS,
-                                     "the wall-free path followed here instead")
-    if result is None:
-        rest = _follow_free(case, post, pending["problem"], pending["walls"], recorder, load,
-                            pending["point"], split=False)
-        return {**rest, "before_contact": []}
-    curve = [tuple(c) for c in result["curve"]]
-    _free_path_written(recorder, curve, free["T_first_contact"], *result["last"])
-    return {"curve": curve, "T_first_contact": free["T_first_contact"], "before_contact": []}
+        "T_first_contact": touch["T"]})
+    return {"curve": curve, "T_first_contact": touch["T"],
+            "before_contact": before_contact if point is None else []}
 
 
 def clearance_of(walls, problem: FEProblem, full: np.ndarray, s: float) -> float:
@@ -801,8 +721,6 @@ def contact_path(case, post: PostBuckling, sides, recorder, scene: Scene, free: 
         for kind, at, text in saved["events"]:
             events.add(kind, at, text)
         watch.restore(saved["watch"], point["load_parameter"], point["state"])
-    # the wall-free deflection at each step's temperature, NaN past the wall-free path's end
-    # (followed beside this one: the column is written in full once it is joined)
     curve = np.array(free["curve"]).T if free else None
 
     def callback(step, s, state, info):
@@ -810,8 +728,7 @@ def contact_path(case, post: PostBuckling, sides, recorder, scene: Scene, free: 
         T = load.temperature_at(s)
         values = path_values(case, problem, walls, post, full, s)
         if curve is not None:
-            values["midspan_deflection_free"] = float(np.interp(T, curve[0], curve[1],
-                                                                right=math.nan))
+            values["midspan_deflection_free"] = float(np.interp(T, curve[0], curve[1]))
         values["unstable_directions"] = watch(s, state, info)
         track["max_amplitude"] = max(track["max_amplitude"], abs(values["buckling_amplitude"]))
         track["peak_von_mises"] = max(track["peak_von_mises"], values["max_von_mises"])
@@ -940,17 +857,7 @@ def analyse(scene: Scene, case, recorder) -> SceneResult:
             "critical_mode": fine["critical_mode"],
             "normalisation": "buckling amplitude = branch (+-1)"})
     free = free_path(case, post, sides, recorder, scene) if sides else None
-    try:
-        track = contact_path(case, post, sides, recorder, scene, free, events)
-    except BaseException:
-        if free and free.get("pending"):
-            free["pending"]["child"].cancel()
-        raise
-    free = joined_free_path(case, post, recorder, load, free)
-    if free:  # the column in full (steps recorded before the wall-free path was complete)
-        curve = np.array(free["curve"]).T
-        recorder.rewrite_path("midspan_deflection_free", np.interp(
-            recorder.path_column("temperature"), curve[0], curve[1], right=math.nan))
+    track = contact_path(case, post, sides, recorder, scene, free, events)
     final = track["values"]
     quantities.update(
         T_final=load.temperature_at(track["s"]), max_deflection=final["midspan_deflection"],
