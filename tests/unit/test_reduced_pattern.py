@@ -18,6 +18,14 @@ def _assert_same(a: _ReducedPattern, b: _ReducedPattern) -> None:
         np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
 
 
+def _problem_mapping(assembler, fixed) -> tuple[np.ndarray, int]:
+    """(mapping, size) of a problem on ``assembler`` with the displacement dofs ``fixed``."""
+    mapping_u = Constraints(assembler.n_u, np.sort(fixed)).reduction_map()
+    n_free_u = int(mapping_u.max()) + 1
+    mapping = np.concatenate([mapping_u, n_free_u + np.arange(assembler.n_p)])
+    return mapping, n_free_u + assembler.n_p
+
+
 @pytest.mark.parametrize("mesh, kinematics", [
     (MeshHex.init_tensor(np.linspace(0, 1, 4), np.linspace(0, 0.5, 3), np.linspace(0, 0.3, 2)),
      "3d"),
@@ -28,10 +36,7 @@ def test_restricted_pattern_equals_the_direct_one(mesh, kinematics):
     rng = np.random.default_rng(1)
     for fixed in (np.zeros(0, dtype=int), rng.choice(assembler.n_u, 40, replace=False),
                   np.arange(0, assembler.n_u, 3)):
-        mapping_u = Constraints(assembler.n_u, np.sort(fixed)).reduction_map()
-        n_free_u = int(mapping_u.max()) + 1
-        mapping = np.concatenate([mapping_u, n_free_u + np.arange(assembler.n_p)])
-        size = n_free_u + assembler.n_p
+        mapping, size = _problem_mapping(assembler, fixed)
         _assert_same(_ReducedPattern.for_problem(assembler, mapping, size),
                      _ReducedPattern(assembler.local_dofs, mapping, size))
     # the first problem built its own; the later ones were restricted from the shared one
@@ -63,10 +68,7 @@ def test_a_model_of_several_problems_restricts_all_from_the_shared_pattern():
                                np.linspace(0, 0.3, 2))
     assembler = MixedAssembler(mesh, "3d")
     assembler.problem_count = 2
-    mapping_u = Constraints(assembler.n_u, np.arange(0, 30)).reduction_map()
-    n_free_u = int(mapping_u.max()) + 1
-    mapping = np.concatenate([mapping_u, n_free_u + np.arange(assembler.n_p)])
-    size = n_free_u + assembler.n_p
+    mapping, size = _problem_mapping(assembler, np.arange(0, 30))
     _assert_same(_ReducedPattern.for_problem(assembler, mapping, size),
                  _ReducedPattern(assembler.local_dofs, mapping, size))
     assert assembler.shared_pattern is not None
