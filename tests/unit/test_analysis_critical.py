@@ -151,3 +151,44 @@ def test_a_first_candidate_whose_secant_strays_waits_for_the_others():
     assert result.classes["stiff"].eigenvalue_at_critical > 0
     assert result.solves <= 20
 
+
+
+def test_quadratic_crossing_is_the_zero_of_the_quadratic_through_its_data():
+    """mu(s) = mu0 + slope s + c s^2 through (s1, mu1): exact on a quadratic, the zero
+    nearest s1, None without a real zero in range or without a slope."""
+    from lce_cli.analysis.critical import quadratic_crossing
+
+    def mu(s):
+        return 2.0 - 3.0 * s + 0.5 * s * s  # zeros 3 -+ sqrt(5): 0.7639, 5.2361
+
+    assert quadratic_crossing(2.0, -3.0, 0.9, mu(0.9), 10.0) == pytest.approx(3 - math.sqrt(5))
+    assert quadratic_crossing(2.0, -3.0, 5.0, mu(5.0), 10.0) == pytest.approx(3 + math.sqrt(5))
+    assert quadratic_crossing(2.0, -3.0, 0.9, mu(0.9), 0.5) is None  # both zeros beyond s_max
+    assert quadratic_crossing(2.0, -1.0, 0.5, 1.5, 10.0) == pytest.approx(2.0)  # a line
+    assert quadratic_crossing(2.0, math.nan, 0.5, 1.0, 10.0) is None
+    assert quadratic_crossing(2.0, 1.0, 0.5, 3.0, 10.0) is None  # rising: no zero ahead
+
+
+def test_a_started_secant_finds_the_same_crossing_with_fewer_solves():
+    """``starts`` (a coarser mesh's crossing) starts a class's secant there: on the toy, whose
+    mu(s) is quadratic, the quadratic first trial (mu0, the prediction's slope v0^T K_sigma v0,
+    the start) is exact, so the search needs fewer path solves than from the prediction and
+    ends at the same crossing."""
+    classes = {"b": (2.0, 1.0, 1.5)}
+    exact = root(*classes["b"])
+
+    def staged():
+        stage = _stage(classes)
+        stage._linear_buckling = lambda view, x, s: linear_buckling(
+            view, x, s, start=np.array([1.0, 0.0]))  # the lowest mode at s = 0
+        return stage
+
+    from_prediction = staged()
+    plain = first_critical(from_prediction, s_max=3.0, tolerance=1e-8)
+    from_start = staged()
+    started = first_critical(from_start, s_max=3.0, tolerance=1e-8,
+                             starts={"b": 1.02 * exact})
+    assert from_start.slopes["b"] == pytest.approx(-classes["b"][1], rel=1e-6)  # d mu/ds at 0
+    assert started.load_parameter == pytest.approx(exact, abs=1e-8)
+    assert plain.load_parameter == pytest.approx(exact, abs=1e-8)
+    assert started.solves < plain.solves
