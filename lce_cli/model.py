@@ -139,10 +139,16 @@ class _ReducedPattern:
         are made only when asked for (:attr:`_keys`: a contact term's entries, an
         extension, a class pattern restricted from this one): 8 bytes an entry that a
         model without them never holds (290 MB at 205k unknowns)."""
-        self.n_free, self.nnz, self._key_cache = n_free, cols.size, None
-        self.indices = cols.astype(np.int32)
-        self.indptr = np.zeros(n_free + 1, dtype=np.int64)
-        np.cumsum(np.bincount(rows, minlength=n_free), out=self.indptr[1:])
+        indptr = np.zeros(n_free + 1, dtype=np.int64)
+        np.cumsum(np.bincount(rows, minlength=n_free), out=indptr[1:])
+        self._set_csr(cols, indptr, n_free)
+
+    def _set_csr(self, indices: np.ndarray, indptr: np.ndarray, n_free: int) -> None:
+        """The CSR structure (column ``indices`` row by row, ascending; row starts
+        ``indptr``); the scaling, if set, is applied anew."""
+        self.n_free, self.nnz, self._key_cache = n_free, indices.size, None
+        self.indices = indices.astype(np.int32)
+        self.indptr = indptr
         self._scaled_slots = self._slot_scale = None
         if self._scale is not None:
             self.set_scaling(self._scale)
@@ -173,15 +179,6 @@ class _ReducedPattern:
         return sp.csr_matrix((data, self.indices, self.indptr), shape=matrix.shape)
 
     @classmethod
-    def unconstrained(cls, assembler) -> _ReducedPattern:
-        """The pattern of every dof of ``assembler`` (no constraint), from its dof blocks
-        (:meth:`from_blocks`) where it has them, else from the element dofs."""
-        blocks = getattr(assembler, "dof_blocks", None)
-        if blocks is None:
-            return cls(assembler.local_dofs, np.arange(assembler.size), assembler.size)
-        return cls.from_blocks(*blocks(), assembler.size)
-
-    @classmethod
     def from_blocks(cls, local_block: np.ndarray, local_offset: np.ndarray,
                     element_blocks: np.ndarray, block_start: np.ndarray,
                     block_size: np.ndarray, size: int) -> _ReducedPattern:
@@ -195,8 +192,8 @@ class _ReducedPattern:
         the same columns (the blocks of its block row, expanded), and an element entry's
         position is its row's start plus its block pair's column offset plus its column's
         offset in that block.  The result is the element-dof route's (:meth:`__init__`)
-        entry for entry (tested); measured on the 3D valve's critical model (4.3k unknowns)
-        90 -> 25 ms."""
+        entry for entry (tested); measured on the 3D valve's models, best of 5: 68.8 -> 35.1
+        ms at 5.0k unknowns, 131 -> 68 ms at 9.0k."""
         n_blocks = block_start.size
         n_local_blocks, ne = element_blocks.shape
         block_start = block_start.astype(np.int64)
@@ -227,17 +224,15 @@ class _ReducedPattern:
         nnz = int(entries.sum())
         dof_block = np.repeat(np.arange(n_blocks), block_size)
         dof_offset = np.arange(size) - block_start[dof_block]
+        indptr = np.empty(size + 1, dtype=np.int64)
+        indptr[:-1] = base[dof_block] + dof_offset * row_length[dof_block]
+        indptr[-1] = nnz
+        row_of = np.repeat(np.arange(size), row_length[dof_block])
+        indices = template[template_start[dof_block][row_of] + np.arange(nnz) - indptr[row_of]]
+        del row_of
         pattern = cls.__new__(cls)
         pattern._scale, pattern._full_rows = None, None
-        pattern.n_free, pattern.nnz, pattern._key_cache = size, nnz, None
-        pattern.indptr = np.empty(size + 1, dtype=np.int64)
-        pattern.indptr[:-1] = base[dof_block] + dof_offset * row_length[dof_block]
-        pattern.indptr[-1] = nnz
-        row_of = np.repeat(np.arange(size), row_length[dof_block])
-        pattern.indices = template[template_start[dof_block][row_of]
-                                   + np.arange(nnz) - pattern.indptr[row_of]].astype(np.int32)
-        del row_of
-        pattern._scaled_slots = pattern._slot_scale = None
+        pattern._set_csr(indices, indptr, size)
         local_pairs = (local_block[:, None] * n_local_blocks + local_block[None, :]).ravel()
         pair = pair_of.reshape(ne, -1)[:, local_pairs]  # (e, nl * nl)
         row_block = element_blocks[local_block].T  # (e, nl): the block of each entry's row
@@ -246,7 +241,7 @@ class _ReducedPattern:
         slot = offset_in_row[pair].reshape(ne, nl, nl)
         slot += row_first[:, :, None]
         slot += local_offset[None, None, :]
-        pattern.slot = slot.reshape(-1).astype(np.intp, copy=False)
+        pattern.slot = slot.reshape(-1)
         return pattern
 
     @classmethod
@@ -263,9 +258,9 @@ class _ReducedPattern:
         full = assembler.shared_pattern
         if full is None:
             assembler.problem_patterns += 1
-            if assembler.problem_patterns == 1 and getattr(assembler, "problem_count", 1) <= 1:
+            if assembler.problem_patterns == 1 and assembler.problem_count <= 1:
                 return cls(assembler.local_dofs, mapping, n_free)  # no shared pattern
-            full = cls.unconstrained(assembler)
+            full = cls.from_blocks(*assembler.dof_blocks(), assembler.size)
             assembler.shared_pattern = full
         if full._full_rows is None:
             full._full_rows = full._rows().astype(np.int32)

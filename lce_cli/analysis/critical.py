@@ -118,14 +118,15 @@ def quadratic_crossing(mu0: float, slope: float, s1: float, mu1: float,
     if not (math.isfinite(slope) and s1 > 0 and math.isfinite(mu1)):
         return None
     curvature = (mu1 - mu0 - slope * s1) / s1**2
-    if curvature == 0:
-        roots = [-mu0 / slope] if slope != 0 else []
-    else:
-        discriminant = slope**2 - 4.0 * curvature * mu0
-        if discriminant < 0:
-            return None
-        root = math.sqrt(discriminant)
-        roots = [(-slope + root) / (2 * curvature), (-slope - root) / (2 * curvature)]
+    discriminant = slope**2 - 4.0 * curvature * mu0
+    if discriminant < 0:
+        return None
+    # the cancellation-free pair (q / c, mu0 / q): the zero near -mu0 / slope stays exact as
+    # the curvature vanishes
+    q = -0.5 * (slope + math.copysign(math.sqrt(discriminant), slope))
+    roots = [mu0 / q] if q != 0 else []
+    if curvature != 0:
+        roots.append(q / curvature)
     inside = [r for r in roots if 0.0 < r <= s_max]
     return min(inside, key=lambda r: abs(r - s1)) if inside else None
 
@@ -195,8 +196,11 @@ class PathStability:
     ``solve(state, s_from, s_to)`` advances the path (load control with cut-back);
     ``lowest(tangent, mass, shift, start)`` the lowest eigenpair above ``shift``, ARPACK
     started from ``start`` (None: no guess); ``linear_buckling(view, state, s)`` the
-    linearised buckling load parameter.  ``share_reference``: both also take the keywords of
-    :meth:`reference` (one factorization of K0 per class at the reference state).
+    linearised buckling load parameter, or a
+    :class:`~lce_cli.solver.stability.LinearBuckling` (its ``start_slope`` then kept in
+    ``slopes``: the quadratic start of :func:`first_critical`).  ``share_reference``: both
+    also take the keywords of :meth:`reference` (one factorization of K0 per class at the
+    reference state).
     """
 
     def __init__(self, path, views: dict[str, Any], solve: Callable, newton: Callable,
@@ -573,18 +577,18 @@ def first_critical(stability: PathStability, s_max: float, tolerance: float,
             found = None
             first = (0.0, mu0, (0.0, state0, None))
             second = (s_pred, mu_pred, (s_pred, x_pred, mode_pred))
+            # from a start the secant stops at a quarter of the tolerance: its first trial lies
+            # close (no extra point on the 3D valve), and its last point then lies as close to
+            # the crossing as the prediction route's three (0.0026 K at the full tolerance on
+            # a 0.2 mm high valve, against 0.0003 K)
+            stop = 0.25 * tolerance if given else tolerance
             trial = quadratic_crossing(mu0, stability.slopes.get(label, math.nan), s_pred,
                                        mu_pred, limit) if given else None
-            if trial is not None and abs(trial - s_pred) >= tolerance:
+            if trial is not None and abs(trial - s_pred) >= stop:
                 mu_trial, payload = evaluate(trial, second[2])
                 first, second = second, (trial, mu_trial, payload)
             if given or math.isfinite(info[label].predicted):
-                # from a start the secant stops at a quarter of the tolerance: its first trial
-                # lies close (no extra point on the 3D valve), and its last point then lies as
-                # close to the crossing as the prediction route's three (0.0026 K at the full
-                # tolerance on a 0.2 mm high valve, against 0.0003 K)
-                found = secant_crossing(evaluate, first, second,
-                                        0.25 * tolerance if given else tolerance, limit)
+                found = secant_crossing(evaluate, first, second, stop, limit)
             if found is not None:
                 s, mu, (_, state, mode) = found
                 if mode is None:

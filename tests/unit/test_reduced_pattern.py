@@ -57,7 +57,7 @@ def test_block_pattern_equals_the_element_dof_one(mesh, kinematics):
     the one sorted from every element entry, slot for slot, with and without pressures."""
     assembler = MixedAssembler(mesh, kinematics)
     size = assembler.size
-    _assert_same(_ReducedPattern.unconstrained(assembler),
+    _assert_same(_ReducedPattern.from_blocks(*assembler.dof_blocks(), size),
                  _ReducedPattern(assembler.local_dofs, np.arange(size), size))
 
 
